@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.20)
+project(ijpf VERSION 0.1.0 DESCRIPTION "Inverse-Jacobian particle filter for in-hand manipulation"
+        LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(IJPF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(IJPF_WERROR "Treat warnings as errors in the project's own targets" ON)
+option(IJPF_BUILD_TESTS "Build the tests" ON)
+
+include(GNUInstallDirs)
+include(cmake/Dependencies.cmake)
+
+# Warnings and sanitizers for the project's own targets (not for imported ones).
+add_library(ijpf_options INTERFACE)
+target_compile_options(ijpf_options INTERFACE -Wall -Wextra $<$<BOOL:${IJPF_WERROR}>:-Werror>)
+if(IJPF_SANITIZE)
+  target_compile_options(ijpf_options INTERFACE -fsanitize=address,undefined
+                                                -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(ijpf_options INTERFACE -fsanitize=address,undefined)
+endif()
+install(TARGETS ijpf_options EXPORT ijpfTargets)
+
+add_subdirectory(filter)
+add_subdirectory(scenarios)
+
+if(IJPF_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# find_package(ijpf) for other projects.
+include(CMakePackageConfigHelpers)
+install(EXPORT ijpfTargets NAMESPACE ijpf:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ijpf)
+configure_package_config_file(cmake/ijpfConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/ijpfConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ijpf)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/ijpfConfigVersion.cmake
+                                 COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ijpfConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/ijpfConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ijpf)

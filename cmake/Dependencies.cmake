@@ -1,0 +1,19 @@
+# Every dependency comes from Debian's packages (scripts/setup installs them).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# JSON for prior files and metrics: nlohmann/json, header-only, the de-facto standard.
+find_package(nlohmann_json 3.2 REQUIRED)
+# Command line of `ijpf`: CLI11, header-only, subcommands and --help for free.
+find_package(CLI11 REQUIRED)
+# Threads of the particle filter: OpenMP (libgomp ships with GCC).
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+# Later targets (sim/, hal/) need these; they are checked here so that a wrong install shows at
+# configure time. Bullet must be the float64 build: CMake's own find_package(Bullet) would pick the
+# single-precision libraries on Debian.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET64 IMPORTED_TARGET bullet-float64)
+if(BULLET64_FOUND AND NOT "${BULLET64_CFLAGS}" MATCHES "BT_USE_DOUBLE_PRECISION")
+  message(FATAL_ERROR "bullet-float64.pc does not define BT_USE_DOUBLE_PRECISION: "
+                      "this is not the float64 build of Bullet")
+endif()
+find_package(apriltag QUIET)

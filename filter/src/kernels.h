@@ -1,0 +1,72 @@
+// Hot loops of the estimators, compiled once per instruction set (kernels_*.cc) and picked at
+// run time by the CPU's features, so one binary runs everywhere and uses AVX-512 where it exists.
+//
+// Layout: particles are structure-of-arrays. Parameter e (row-major index a * pose_dims + j of the
+// actuators x pose_dims inverse Jacobian) of particle i lives at rho[e * stride + i].
+// Every kernel works on one contiguous block of particles [0, n) given by base pointers.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace ijpf::filter::detail {
+
+// Random streams: 16 interleaved xoshiro256++ lanes, state laid out s[word * 16 + lane].
+inline constexpr int kRngLanes = 16;
+inline constexpr int kNormalsPerBlock = 2 * kRngLanes;   // one xoshiro step, Box-Muller pairs
+inline constexpr int kUniformsPerBlock = kRngLanes;
+
+struct Kernels {
+  const char* name;
+
+  // out[0 .. 32 * nblocks): standard normals (float), Box-Muller on float polynomials.
+  void (*fill_normal)(uint64_t* state, float* out, std::size_t nblocks);
+  // out[0 .. 16 * nblocks): uniform on [0, 1) with 52 random bits.
+  void (*fill_uniform)(uint64_t* state, double* out, std::size_t nblocks);
+
+  // out[i] (+)= -scale * sum_a (u[a] - sum_j rho[(a*D+j)*stride + i] * chi[j])^2 over rows
+  // [row_begin, row_end). accumulate = false overwrites out.
+  void (*move_loglik)(const double* rho, std::size_t stride, int pose_dims, int row_begin,
+                      int row_end, const double* u, const double* chi, double scale,
+                      std::size_t n, bool accumulate, double* out);
+
+  // w[i] = exp(logw[i] - shift), exactly 0 below exp(-708); returns sum_i w[i].
+  double (*exp_shifted)(const double* logw, double shift, std::size_t n, double* w);
+
+  // Weighted first and second moments about centre c[e] for entries [0, E):
+  // s1[e] += sum_i w_i (x - c_e), s2[e] += sum_i w_i (x - c_e)^2.
+  void (*moments)(const double* rho, std::size_t stride, int entries, const double* w,
+                  const double* centre, std::size_t n, double* s1, double* s2);
+
+  // Weighted cross moments of D entries about c: s[j * D + k] += sum_i w_i (x_j-c_j)(x_k-c_k),
+  // j <= k only (upper triangle).
+  void (*cross_moments)(const double* rho, std::size_t stride, int dims, const double* w,
+                        const double* centre, std::size_t n, double* s);
+
+  // dst[e*dst_stride + i] = src[e*src_stride + idx[i]] + scale[e] * z[e*n + i] (z may be null).
+  void (*gather_jitter)(const double* src, std::size_t src_stride, int entries,
+                        const int32_t* idx, const float* z, const double* scale, std::size_t n,
+                        double* dst, std::size_t dst_stride);
+
+  // Log target of one row of D entries for every particle, linear-Gaussian model:
+  //   out[i] = -0.5 * (q0 - 2 b.x + x' Q x) - 0.5 * sum_j ((x_j - m_j) / s_j)^2
+  // with Q (D x D, full, symmetric) and b (D) already divided by sigma^2.
+  void (*row_logtarget)(const double* rho, std::size_t stride, int dims, const double* Q,
+                        const double* b, double q0, const double* prior_mean,
+                        const double* prior_inv_std, std::size_t n, double* out);
+
+  // Random-walk Metropolis on one row: proposal x' = x + L z (L lower triangular D x D, z from
+  // normals laid out z[j*n + i]); accept when log(uniform) < target(x') - target(x). Updates
+  // rho and logtarget in place, returns the number accepted.
+  std::size_t (*row_metropolis)(double* rho, std::size_t stride, int dims, const double* L,
+                                const float* z, const double* uniform, const double* Q,
+                                const double* b, double q0, const double* prior_mean,
+                                const double* prior_inv_std, std::size_t n, double* logtarget);
+};
+
+// The best kernels this CPU runs; IJPF_SIMD=generic|avx2|avx512 forces one (for comparisons).
+const Kernels& kernels();
+// All variants this CPU can run, best first (tests compare them).
+int available_kernels(const Kernels** out, int max);
+
+}  // namespace ijpf::filter::detail

@@ -1,0 +1,308 @@
+// Kernel bodies, included by kernels_generic.cc, kernels_avx2.cc and kernels_avx512.cc, each
+// compiled with its own -march and its own IJPF_KERNEL_NS. Everything here has internal linkage
+// and uses only builtins: an inline function shared with other translation units could be merged
+// by the linker into its AVX-512 copy and then run on a CPU without it.
+//
+// The loops are written for the auto-vectorizer: straight-line bodies, selects as bit masks,
+// fixed trip counts (templates on the pose dimension), no calls into libm.
+
+#include <cstddef>
+#include <cstdint>
+
+#include "kernels.h"
+
+namespace ijpf::filter::detail::IJPF_KERNEL_NS {
+namespace {
+
+constexpr int L = kRngLanes;
+
+inline uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+inline float as_float(uint32_t u) { float f; __builtin_memcpy(&f, &u, 4); return f; }
+inline uint32_t as_u32(float f) { uint32_t u; __builtin_memcpy(&u, &f, 4); return u; }
+inline double as_double(uint64_t u) { double d; __builtin_memcpy(&d, &u, 8); return d; }
+inline uint64_t as_u64(double d) { uint64_t u; __builtin_memcpy(&u, &d, 8); return u; }
+
+// One xoshiro256++ step of every lane (Blackman and Vigna), r[l] = output of lane l.
+inline void xoshiro_step(uint64_t* __restrict s, uint64_t* __restrict r) {
+  uint64_t* s0 = s;
+  uint64_t* s1 = s + L;
+  uint64_t* s2 = s + 2 * L;
+  uint64_t* s3 = s + 3 * L;
+  for (int l = 0; l < L; ++l) {
+    uint64_t a = s0[l], b = s1[l], c = s2[l], d = s3[l];
+    r[l] = rotl(a + d, 23) + a;
+    const uint64_t t = b << 17;
+    c ^= a;
+    d ^= b;
+    b ^= c;
+    a ^= d;
+    c ^= t;
+    d = rotl(d, 45);
+    s0[l] = a;
+    s1[l] = b;
+    s2[l] = c;
+    s3[l] = d;
+  }
+}
+
+void fill_normal(uint64_t* __restrict state, float* __restrict out, std::size_t nblocks) {
+  alignas(64) uint64_t r[L];
+  for (std::size_t blk = 0; blk < nblocks; ++blk) {
+    xoshiro_step(state, r);
+    float* o = out + blk * kNormalsPerBlock;
+    for (int l = 0; l < L; ++l) {
+      // Radius: u1 in (0, 1] from 23 bits, so |z| <= sqrt(2 ln 2^23) = 5.65 (tails beyond
+      // 5.65 sigma, probability 1.6e-8, are cut; harmless for roughening and proposals).
+      const float u1 = static_cast<float>(static_cast<int32_t>((r[l] >> 41) + 1)) * 0x1p-23f;
+      // ln(u1): Cephes logf (about 1 ulp), branch-free.
+      const uint32_t bits = as_u32(u1);
+      int32_t e = static_cast<int32_t>((bits >> 23) & 0xffu) - 126;
+      const float m = as_float((bits & 0x807fffffu) | 0x3f000000u);
+      const uint32_t small = 0u - static_cast<uint32_t>(m < 0.707106781186547524f);
+      e -= static_cast<int32_t>(small & 1u);
+      const float x = (m - 1.0f) + as_float(as_u32(m) & small);
+      const float z = x * x;
+      float y = 7.0376836292E-2f;
+      y = y * x - 1.1514610310E-1f;
+      y = y * x + 1.1676998740E-1f;
+      y = y * x - 1.2420140846E-1f;
+      y = y * x + 1.4249322787E-1f;
+      y = y * x - 1.6668057665E-1f;
+      y = y * x + 2.0000714765E-1f;
+      y = y * x - 2.4999993993E-1f;
+      y = y * x + 3.3333331174E-1f;
+      y = y * x * z;
+      const float fe = static_cast<float>(e);
+      y += -2.12194440e-4f * fe;
+      y += -0.5f * z;
+      const float ln_u1 = x + y + 0.693359375f * fe;
+      const float radius = __builtin_sqrtf(-2.0f * ln_u1);
+      // Angle: 22 bits give phi in (-pi/4, pi/4), 2 bits the quadrant; Cephes sinf/cosf.
+      const float t =
+          (static_cast<float>(static_cast<int32_t>((r[l] >> 16) & 0x3fffffu)) + 0.5f) * 0x1p-22f;
+      const float ph = (t - 0.5f) * 1.57079632679489662f;
+      const float pp = ph * ph;
+      const float sn =
+          ((-1.9515295891E-4f * pp + 8.3321608736E-3f) * pp - 1.6666654611E-1f) * pp * ph + ph;
+      const float cs = ((2.443315711809948E-5f * pp - 1.388731625493765E-3f) * pp +
+                        4.166664568298827E-2f) * pp * pp - 0.5f * pp + 1.0f;
+      // Rotate (cos, sin) by the quadrant q * 90 degrees.
+      const uint32_t q = static_cast<uint32_t>(r[l] >> 14) & 3u;
+      const uint32_t swap = 0u - (q & 1u);
+      const float p0 = as_float((as_u32(sn) & swap) | (as_u32(cs) & ~swap));
+      const float p1 = as_float((as_u32(cs) & swap) | (as_u32(sn) & ~swap));
+      o[l] = radius * as_float(as_u32(p0) ^ (((q + 1u) & 2u) << 30));
+      o[L + l] = radius * as_float(as_u32(p1) ^ ((q & 2u) << 30));
+    }
+  }
+}
+
+void fill_uniform(uint64_t* __restrict state, double* __restrict out, std::size_t nblocks) {
+  alignas(64) uint64_t r[L];
+  for (std::size_t blk = 0; blk < nblocks; ++blk) {
+    xoshiro_step(state, r);
+    double* o = out + blk * kUniformsPerBlock;
+    // 52 random mantissa bits under exponent 0: [1, 2) minus 1.
+    for (int l = 0; l < L; ++l) o[l] = as_double((r[l] >> 12) | 0x3ff0000000000000ull) - 1.0;
+  }
+}
+
+// exp(x) for x <= 0 (weights, acceptance ratios), relative error below 1e-15; 0 below -708.
+inline double exp_nonpositive(double x) {
+  const double xc = x < -708.0 ? -708.0 : x;
+  const double kd = xc * 1.4426950408889634 + 6755399441055744.0;  // 1.5 * 2^52: round
+  const uint64_t kbits = as_u64(kd);
+  const double k = kd - 6755399441055744.0;
+  const double r = (xc - k * 0.693145751953125) - k * 1.42860682030941723212e-6;
+  double p = 1.0 / 479001600.0;
+  p = p * r + 1.0 / 39916800.0;
+  p = p * r + 1.0 / 3628800.0;
+  p = p * r + 1.0 / 362880.0;
+  p = p * r + 1.0 / 40320.0;
+  p = p * r + 1.0 / 5040.0;
+  p = p * r + 1.0 / 720.0;
+  p = p * r + 1.0 / 120.0;
+  p = p * r + 1.0 / 24.0;
+  p = p * r + 1.0 / 6.0;
+  p = p * r + 0.5;
+  p = p * r + 1.0;
+  p = p * r + 1.0;
+  const double scale = as_double((kbits + 1023u) << 52);
+  const uint64_t keep = 0ull - static_cast<uint64_t>(x >= -708.0);
+  return as_double(as_u64(p * scale) & keep);
+}
+
+template <int D>
+void move_loglik_d(const double* __restrict rho, std::size_t stride, int row_begin, int row_end,
+                   const double* u, const double* chi, double scale, std::size_t n,
+                   bool accumulate, double* __restrict out) {
+  double c[D];
+  for (int j = 0; j < D; ++j) c[j] = chi[j];
+  if (!accumulate)
+    for (std::size_t i = 0; i < n; ++i) out[i] = 0.0;
+  for (int a = row_begin; a < row_end; ++a) {
+    const double* row = rho + static_cast<std::size_t>(a) * D * stride;
+    const double ua = u[a];
+    for (std::size_t i = 0; i < n; ++i) {
+      double r = ua;
+      for (int j = 0; j < D; ++j) r -= row[j * stride + i] * c[j];
+      out[i] -= scale * r * r;
+    }
+  }
+}
+
+void move_loglik(const double* rho, std::size_t stride, int pose_dims, int row_begin,
+                 int row_end, const double* u, const double* chi, double scale, std::size_t n,
+                 bool accumulate, double* out) {
+  if (pose_dims == 3)
+    move_loglik_d<3>(rho, stride, row_begin, row_end, u, chi, scale, n, accumulate, out);
+  else
+    move_loglik_d<6>(rho, stride, row_begin, row_end, u, chi, scale, n, accumulate, out);
+}
+
+double exp_shifted(const double* __restrict logw, double shift, std::size_t n,
+                   double* __restrict w) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    w[i] = exp_nonpositive(logw[i] - shift);
+    sum += w[i];
+  }
+  return sum;
+}
+
+void moments(const double* __restrict rho, std::size_t stride, int entries,
+             const double* __restrict w, const double* centre, std::size_t n,
+             double* s1, double* s2) {
+  for (int e = 0; e < entries; ++e) {
+    const double* x = rho + static_cast<std::size_t>(e) * stride;
+    const double c = centre[e];
+    double a1 = 0.0, a2 = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double d = x[i] - c;
+      a1 += w[i] * d;
+      a2 += w[i] * d * d;
+    }
+    s1[e] += a1;
+    s2[e] += a2;
+  }
+}
+
+void cross_moments(const double* __restrict rho, std::size_t stride, int dims,
+                   const double* __restrict w, const double* centre, std::size_t n,
+                   double* s) {
+  for (int j = 0; j < dims; ++j) {
+    const double* xj = rho + static_cast<std::size_t>(j) * stride;
+    for (int k = j; k < dims; ++k) {
+      const double* xk = rho + static_cast<std::size_t>(k) * stride;
+      const double cj = centre[j], ck = centre[k];
+      double acc = 0.0;
+      for (std::size_t i = 0; i < n; ++i) acc += w[i] * (xj[i] - cj) * (xk[i] - ck);
+      s[j * dims + k] += acc;
+    }
+  }
+}
+
+void gather_jitter(const double* __restrict src, std::size_t src_stride, int entries,
+                   const int32_t* __restrict idx, const float* __restrict z,
+                   const double* scale, std::size_t n, double* __restrict dst,
+                   std::size_t dst_stride) {
+  for (int e = 0; e < entries; ++e) {
+    const double* s = src + static_cast<std::size_t>(e) * src_stride;
+    double* d = dst + static_cast<std::size_t>(e) * dst_stride;
+    if (z == nullptr) {
+      for (std::size_t i = 0; i < n; ++i) d[i] = s[idx[i]];
+    } else {
+      const float* ze = z + static_cast<std::size_t>(e) * n;
+      const double k = scale[e];
+      for (std::size_t i = 0; i < n; ++i) d[i] = s[idx[i]] + k * static_cast<double>(ze[i]);
+    }
+  }
+}
+
+template <int D>
+inline double logtarget_point(const double* x, const double* Q, const double* b, double q0,
+                              const double* m, const double* is) {
+  double quad = 0.0, lin = 0.0, pri = 0.0;
+  for (int j = 0; j < D; ++j) {
+    double qj = 0.0;
+    for (int k = 0; k < D; ++k) qj += Q[j * D + k] * x[k];
+    quad += qj * x[j];
+    lin += b[j] * x[j];
+    const double dz = (x[j] - m[j]) * is[j];
+    pri += dz * dz;
+  }
+  return -0.5 * (q0 - 2.0 * lin + quad) - 0.5 * pri;
+}
+
+template <int D>
+void row_logtarget_d(const double* __restrict rho, std::size_t stride, const double* Q,
+                     const double* b, double q0, const double* m, const double* is,
+                     std::size_t n, double* __restrict out) {
+  double Ql[D * D], bl[D], ml[D], isl[D];
+  for (int j = 0; j < D * D; ++j) Ql[j] = Q[j];
+  for (int j = 0; j < D; ++j) { bl[j] = b[j]; ml[j] = m[j]; isl[j] = is[j]; }
+  for (std::size_t i = 0; i < n; ++i) {
+    double x[D];
+    for (int j = 0; j < D; ++j) x[j] = rho[j * stride + i];
+    out[i] = logtarget_point<D>(x, Ql, bl, q0, ml, isl);
+  }
+}
+
+void row_logtarget(const double* rho, std::size_t stride, int dims, const double* Q,
+                   const double* b, double q0, const double* m, const double* is,
+                   std::size_t n, double* out) {
+  if (dims == 3)
+    row_logtarget_d<3>(rho, stride, Q, b, q0, m, is, n, out);
+  else
+    row_logtarget_d<6>(rho, stride, Q, b, q0, m, is, n, out);
+}
+
+template <int D>
+std::size_t row_metropolis_d(double* __restrict rho, std::size_t stride, const double* Lc,
+                             const float* __restrict z, const double* __restrict uni,
+                             const double* Q, const double* b, double q0, const double* m,
+                             const double* is, std::size_t n, double* __restrict lt) {
+  double Ql[D * D], Ll[D * D], bl[D], ml[D], isl[D];
+  for (int j = 0; j < D * D; ++j) { Ql[j] = Q[j]; Ll[j] = Lc[j]; }
+  for (int j = 0; j < D; ++j) { bl[j] = b[j]; ml[j] = m[j]; isl[j] = is[j]; }
+  std::size_t accepted = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    double x[D], zi[D], xp[D];
+    for (int j = 0; j < D; ++j) {
+      x[j] = rho[j * stride + i];
+      zi[j] = static_cast<double>(z[j * n + i]);
+    }
+    for (int j = 0; j < D; ++j) {
+      double step = 0.0;
+      for (int k = 0; k <= j; ++k) step += Ll[j * D + k] * zi[k];
+      xp[j] = x[j] + step;
+    }
+    const double ltp = logtarget_point<D>(xp, Ql, bl, q0, ml, isl);
+    const double diff = ltp - lt[i];
+    const double ratio = exp_nonpositive(diff > 0.0 ? 0.0 : diff);
+    const uint64_t acc = 0ull - static_cast<uint64_t>(uni[i] < ratio);
+    for (int j = 0; j < D; ++j)
+      rho[j * stride + i] = as_double((as_u64(xp[j]) & acc) | (as_u64(x[j]) & ~acc));
+    lt[i] = as_double((as_u64(ltp) & acc) | (as_u64(lt[i]) & ~acc));
+    accepted += acc & 1u;
+  }
+  return accepted;
+}
+
+std::size_t row_metropolis(double* rho, std::size_t stride, int dims, const double* Lc,
+                           const float* z, const double* uni, const double* Q, const double* b,
+                           double q0, const double* m, const double* is, std::size_t n,
+                           double* lt) {
+  if (dims == 3) return row_metropolis_d<3>(rho, stride, Lc, z, uni, Q, b, q0, m, is, n, lt);
+  return row_metropolis_d<6>(rho, stride, Lc, z, uni, Q, b, q0, m, is, n, lt);
+}
+
+}  // namespace
+
+extern const Kernels kKernels;
+const Kernels kKernels = {
+    IJPF_KERNEL_NAME, fill_normal,   fill_uniform,  move_loglik,    exp_shifted,
+    moments,          cross_moments, gather_jitter, row_logtarget, row_metropolis,
+};
+
+}  // namespace ijpf::filter::detail::IJPF_KERNEL_NS

@@ -1,0 +1,478 @@
+#include "ijpf/filter/particle_filter.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <new>
+#include <stdexcept>
+
+#include "kernels.h"
+
+namespace ijpf::filter {
+namespace {
+
+// Particles per block. Each block has its own random stream and its own partial sums, combined
+// in block order, so results are the same for any number of threads.
+constexpr int kBlock = 512;
+
+template <class T>
+struct AlignedArray {
+  T* data = nullptr;
+  std::size_t size = 0;
+  explicit AlignedArray(std::size_t n = 0) { resize(n); }
+  ~AlignedArray() { std::free(data); }
+  AlignedArray(const AlignedArray&) = delete;
+  AlignedArray& operator=(const AlignedArray&) = delete;
+  void resize(std::size_t n) {
+    std::free(data);
+    size = n;
+    data = nullptr;
+    if (n == 0) return;
+    const std::size_t bytes = (n * sizeof(T) + 63) / 64 * 64;
+    data = static_cast<T*>(std::aligned_alloc(64, bytes));
+    if (data == nullptr) throw std::bad_alloc();
+    std::fill(data, data + n, T{});
+  }
+  T& operator[](std::size_t i) { return data[i]; }
+  const T& operator[](std::size_t i) const { return data[i]; }
+};
+
+}  // namespace
+
+struct ParticleFilter::Impl {
+  int A, D, E, N, nb, threads;
+  std::size_t S;  // stride between entries
+  const detail::Kernels& k = detail::kernels();
+
+  AlignedArray<double> buf[2];
+  std::vector<int> row_buf;  // which buffer holds row a
+  AlignedArray<double> logw, ell, w, cdf, lt, uni;
+  AlignedArray<int32_t> idx;
+  AlignedArray<float> z;
+  std::vector<double> block_w, block_w2, block_s1, block_s2, block_cross, block_max;
+  std::vector<std::size_t> block_acc;
+
+  Eigen::VectorXd prior_mean, prior_inv_std;  // E, row-major
+  Eigen::VectorXd centre;                     // E: moments are taken about it
+  Eigen::MatrixXd Q_prev;                     // D x D: sum chi chi^T / sigma^2 over past moves
+  Eigen::MatrixXd b_prev;                     // D x A: column a = sum chi u_a / sigma^2
+  Eigen::VectorXd q0_prev;                    // A: sum u_a^2 / sigma^2
+  std::vector<double> mh_scale;               // per row, adapted to the acceptance rate
+
+  Impl(int actuators, int dims, int particles, int nthreads)
+      : A(actuators), D(dims), E(actuators * dims), N(particles),
+        nb((particles + kBlock - 1) / kBlock), threads(nthreads),
+        S((static_cast<std::size_t>(particles) + 15) / 16 * 16) {
+    buf[0].resize(E * S);
+    buf[1].resize(E * S);
+    row_buf.assign(A, 0);
+    logw.resize(A * S);
+    ell.resize(A * S);
+    w.resize(S);
+    cdf.resize(S);
+    lt.resize(S);
+    uni.resize(S);
+    idx.resize(S);
+    z.resize(E * S);
+    block_w.resize(nb);
+    block_w2.resize(nb);
+    block_s1.resize(nb * E);
+    block_s2.resize(nb * E);
+    block_cross.resize(nb * D * D);
+    block_max.resize(nb);
+    block_acc.resize(nb);
+    mh_scale.assign(A, 2.38 / std::sqrt(static_cast<double>(D)));
+  }
+
+  double* row(int a) { return buf[row_buf[a]].data + static_cast<std::size_t>(a) * D * S; }
+  double* other_row(int a) {
+    return buf[1 - row_buf[a]].data + static_cast<std::size_t>(a) * D * S;
+  }
+
+  template <class F>
+  void for_blocks(F&& f) {
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+    for (int b = 0; b < nb; ++b) {
+      const std::size_t begin = static_cast<std::size_t>(b) * kBlock;
+      const std::size_t end = std::min<std::size_t>(N, begin + kBlock);
+      f(b, begin, end - begin);
+    }
+  }
+
+  // Weights w = exp(lw - max lw) into w[], with block sums; returns the total (0 if degenerate).
+  double weights_from(const double* lw) {
+    for_blocks([&](int b, std::size_t begin, std::size_t n) {
+      double m = -std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < n; ++i) m = std::max(m, lw[begin + i]);
+      block_max[b] = m;
+    });
+    double mx = -std::numeric_limits<double>::infinity();
+    for (double m : block_max) mx = std::max(mx, m);
+    if (!std::isfinite(mx)) return 0.0;
+    for_blocks([&](int b, std::size_t begin, std::size_t n) {
+      block_w[b] = k.exp_shifted(lw + begin, mx, n, w.data + begin);
+      double s2 = 0.0;
+      for (std::size_t i = 0; i < n; ++i) s2 += w[begin + i] * w[begin + i];
+      block_w2[b] = s2;
+    });
+    double total = 0.0;
+    for (double s : block_w) total += s;
+    return total;
+  }
+  double ess_fraction(double total) const {
+    double s2 = 0.0;
+    for (double s : block_w2) s2 += s;
+    return s2 > 0.0 ? total * total / s2 / N : 0.0;
+  }
+
+  // ESS / N of the weights exp(lw + delta * l), serial (cheap next to the rest).
+  double ess_of(const double* lw, const double* l, double delta) {
+    double mx = -std::numeric_limits<double>::infinity();
+    for (int i = 0; i < N; ++i) mx = std::max(mx, lw[i] + delta * l[i]);
+    for (int i = 0; i < N; ++i) cdf[i] = lw[i] + delta * l[i];
+    const double s1 = k.exp_shifted(cdf.data, mx, N, w.data);
+    double s2 = 0.0;
+    for (int i = 0; i < N; ++i) s2 += w[i] * w[i];
+    return s1 * s1 / s2 / N;
+  }
+
+  // Inclusive prefix sums of w[] into cdf[], per block then offset.
+  void build_cdf() {
+    for_blocks([&](int, std::size_t begin, std::size_t n) {
+      double s = 0.0;
+      for (std::size_t i = 0; i < n; ++i) {
+        s += w[begin + i];
+        cdf[begin + i] = s;
+      }
+    });
+    std::vector<double> offset(nb, 0.0);
+    for (int b = 1; b < nb; ++b) offset[b] = offset[b - 1] + block_w[b - 1];
+    for_blocks([&](int b, std::size_t begin, std::size_t n) {
+      for (std::size_t i = 0; i < n; ++i) cdf[begin + i] += offset[b];
+    });
+  }
+
+  // Weighted mean and std of rows [r0, r1) under w[] (total weight `total`), about centre.
+  void weighted_mean_std(int r0, int r1, double total, Eigen::MatrixXd* mean,
+                         Eigen::MatrixXd* stdev) {
+    std::fill(block_s1.begin(), block_s1.end(), 0.0);
+    std::fill(block_s2.begin(), block_s2.end(), 0.0);
+    for_blocks([&](int b, std::size_t begin, std::size_t n) {
+      for (int a = r0; a < r1; ++a)
+        k.moments(row(a) + begin, S, D, w.data + begin, centre.data() + a * D, n,
+                  &block_s1[b * E + a * D], &block_s2[b * E + a * D]);
+    });
+    for (int a = r0; a < r1; ++a)
+      for (int j = 0; j < D; ++j) {
+        const int e = a * D + j;
+        double s1 = 0.0, s2 = 0.0;
+        for (int b = 0; b < nb; ++b) {
+          s1 += block_s1[b * E + e];
+          s2 += block_s2[b * E + e];
+        }
+        const double m1 = s1 / total;
+        (*mean)(a, j) = centre[e] + m1;
+        (*stdev)(a, j) = std::sqrt(std::max(0.0, s2 / total - m1 * m1));
+      }
+  }
+};
+
+ParticleFilter::ParticleFilter(const Prior& prior, const ParticleFilterSettings& settings, Rng rng)
+    : Estimator(prior.actuator_count(), prior.pose_dims(), settings.convergence),
+      settings_(settings), n_(settings.particles), rng_(rng) {
+  validate_prior(prior, "particle filter prior");
+  if (settings.particles < 2)
+    throw std::invalid_argument("particles must be >= 2; got " + std::to_string(settings.particles));
+  if (!(settings.sigma > 0.0) || !std::isfinite(settings.sigma))
+    throw std::invalid_argument("sigma must be a finite number > 0; got " +
+                                std::to_string(settings.sigma));
+  if (settings.threads < 1)
+    throw std::invalid_argument("threads must be >= 1; got " + std::to_string(settings.threads));
+  if (!(settings.roughening >= 0.0))
+    throw std::invalid_argument("roughening must be >= 0; got " +
+                                std::to_string(settings.roughening));
+  if (!(settings.ess_threshold > 0.0 && settings.ess_threshold < 1.0))
+    throw std::invalid_argument("ess_threshold must lie in (0, 1); got " +
+                                std::to_string(settings.ess_threshold));
+  if (settings.metropolis_sweeps < 0 || settings.max_stages < 1)
+    throw std::invalid_argument("metropolis_sweeps must be >= 0 and max_stages >= 1");
+  if (settings.convergence.window < 1 || !(settings.convergence.epsilon > 0.0))
+    throw std::invalid_argument("convergence needs window >= 1 and epsilon > 0");
+
+  const int A = actuators(), D = pose_dims();
+  impl_ = std::make_unique<Impl>(A, D, n_, settings.threads);
+  Impl& m = *impl_;
+  m.prior_mean.resize(m.E);
+  m.prior_inv_std.resize(m.E);
+  for (int a = 0; a < A; ++a)
+    for (int j = 0; j < D; ++j) {
+      m.prior_mean[a * D + j] = prior.mean(a, j);
+      m.prior_inv_std[a * D + j] = 1.0 / prior.std(a, j);
+    }
+  m.centre = m.prior_mean;
+  m.Q_prev = Eigen::MatrixXd::Zero(D, D);
+  m.b_prev = Eigen::MatrixXd::Zero(D, A);
+  m.q0_prev = Eigen::VectorXd::Zero(A);
+  estimate_ = prior.mean;
+  spread_ = prior.std;
+
+  // Algorithm 1, line 1: every entry drawn independently from its Gaussian.
+  const uint64_t key = rng_.next_u64();
+  m.for_blocks([&](int b, std::size_t begin, std::size_t n) {
+    Rng br(key, static_cast<uint64_t>(b));
+    float* zb = m.z.data + begin * m.E;
+    br.fill_normal(zb, m.E * n);
+    for (int e = 0; e < m.E; ++e) {
+      double* x = m.buf[0].data + e * m.S + begin;
+      const double mu = m.prior_mean[e], sd = 1.0 / m.prior_inv_std[e];
+      for (std::size_t i = 0; i < n; ++i) x[i] = mu + sd * static_cast<double>(zb[e * n + i]);
+    }
+  });
+}
+
+ParticleFilter::~ParticleFilter() = default;
+
+std::string ParticleFilter::name() const {
+  return settings_.weighting == ParticleFilterSettings::Weighting::kPosterior
+             ? "particle (posterior)"
+             : "particle (algorithm 1 as written)";
+}
+
+Eigen::MatrixXd ParticleFilter::particle(int i) const {
+  Eigen::MatrixXd p(actuators(), pose_dims());
+  for (int a = 0; a < actuators(); ++a)
+    for (int j = 0; j < pose_dims(); ++j) p(a, j) = impl_->row(a)[j * impl_->S + i];
+  return p;
+}
+
+double ParticleFilter::weight(int row, int i) const {
+  Impl& m = *impl_;
+  if (settings_.weighting == ParticleFilterSettings::Weighting::kLatestMove) return 1.0 / n_;
+  const double* lw = m.logw.data + row * m.S;
+  double mx = -std::numeric_limits<double>::infinity();
+  for (int j = 0; j < n_; ++j) mx = std::max(mx, lw[j]);
+  double sum = 0.0;
+  for (int j = 0; j < n_; ++j) sum += std::exp(lw[j] - mx);
+  return std::exp(lw[i] - mx) / sum;
+}
+
+Status ParticleFilter::do_update(const Eigen::VectorXd& u, const Eigen::VectorXd& chi,
+                                 StepReport* report) {
+  if (settings_.weighting == ParticleFilterSettings::Weighting::kLatestMove)
+    return update_latest_move(u.data(), chi.data(), report);
+  return update_posterior(u.data(), chi.data(), report);
+}
+
+// Algorithm 1, lines 7 to 9, as written.
+Status ParticleFilter::update_latest_move(const double* u, const double* chi, StepReport* report) {
+  Impl& m = *impl_;
+  const int A = m.A, D = m.D;
+  const double sigma2 = settings_.sigma * settings_.sigma;
+  const bool gaussian = settings_.kernel == ParticleFilterSettings::Kernel::kGaussian;
+  double* lw = m.logw.data;
+
+  // Line 7 and equation 8: predicted moves and their log weights.
+  m.for_blocks([&](int, std::size_t begin, std::size_t n) {
+    for (int a = 0; a < A; ++a)
+      m.k.move_loglik(m.row(a) + begin, m.S, D, 0, 1, u + a, chi, gaussian ? 0.5 / sigma2 : 1.0,
+                      n, a > 0, lw + begin);
+    if (!gaussian)
+      for (std::size_t i = 0; i < n; ++i) lw[begin + i] = -std::sqrt(-lw[begin + i]) / (2 * sigma2);
+  });
+
+  // Line 8: normalize (the largest weight becomes 1, so they cannot all underflow), then the
+  // weighted mean (the estimate) and std (roughening scale, equation 9).
+  const double total = m.weights_from(lw);
+  if (!(total > 0.0) || !std::isfinite(total)) return Status::kDegenerate;
+  report->ess_fraction = m.ess_fraction(total);
+  m.weighted_mean_std(0, A, total, &estimate_, &spread_);
+  for (int a = 0; a < A; ++a)
+    for (int j = 0; j < D; ++j) m.centre[a * D + j] = estimate_(a, j);
+
+  // Line 9: stratified resampling, then roughening along each parameter axis.
+  m.build_cdf();
+  const uint64_t key = rng_.next_u64();
+  const double shared = rng_.uniform();
+  Eigen::VectorXd scale(m.E);
+  for (int a = 0; a < A; ++a)
+    for (int j = 0; j < D; ++j) scale[a * D + j] = settings_.roughening * spread_(a, j);
+  m.for_blocks([&](int b, std::size_t begin, std::size_t n) {
+    Rng br(key, static_cast<uint64_t>(b));
+    resample_block(settings_.resampler, m.cdf.data, m.N, m.N, begin, begin + n, shared, br,
+                   m.idx.data + begin);
+    float* zb = m.z.data + begin * m.E;
+    br.fill_normal(zb, m.E * n);
+    for (int a = 0; a < A; ++a)
+      m.k.gather_jitter(m.row(a), m.S, D, m.idx.data + begin, zb + a * D * n,
+                        scale.data() + a * D, n, m.other_row(a) + begin, m.S);
+  });
+  for (int a = 0; a < A; ++a) m.row_buf[a] = 1 - m.row_buf[a];
+  return Status::kOk;
+}
+
+// Resample-move SMC on the full-history posterior, one row of J^+ at a time.
+Status ParticleFilter::update_posterior(const double* u, const double* chi, StepReport* report) {
+  Impl& m = *impl_;
+  const int A = m.A, D = m.D, N = m.N;
+  const double inv_s2 = 1.0 / (settings_.sigma * settings_.sigma);
+  const double tau = settings_.ess_threshold;
+  Eigen::Map<const Eigen::VectorXd> c(chi, D);
+  const Eigen::MatrixXd Qm = c * c.transpose() * inv_s2;
+
+  int stages_total = 0;
+  std::size_t accepted = 0, proposed = 0;
+  double ess_min = 1.0;
+
+  for (int a = 0; a < A; ++a) {
+    double* lw = m.logw.data + a * m.S;
+    double* la = m.ell.data + a * m.S;
+    const Eigen::VectorXd bm = c * (u[a] * inv_s2);
+    const double q0m = u[a] * u[a] * inv_s2;
+    auto move_loglik = [&] {
+      m.for_blocks([&](int, std::size_t begin, std::size_t n) {
+        m.k.move_loglik(m.row(a) + begin, m.S, D, 0, 1, u + a, chi, 0.5 * inv_s2, n, false,
+                        la + begin);
+      });
+    };
+
+    // Resample row a, then Metropolis sweeps on the target prior x past moves x this move^phi.
+    auto resample_move = [&](double phi) {
+      const double total = m.weights_from(lw);
+      // Weighted covariance of the row: the proposal's shape.
+      std::fill(m.block_cross.begin(), m.block_cross.end(), 0.0);
+      std::fill(m.block_s1.begin(), m.block_s1.end(), 0.0);
+      std::fill(m.block_s2.begin(), m.block_s2.end(), 0.0);
+      m.for_blocks([&](int b, std::size_t begin, std::size_t n) {
+        m.k.cross_moments(m.row(a) + begin, m.S, D, m.w.data + begin, m.centre.data() + a * D,
+                          n, &m.block_cross[b * D * D]);
+        m.k.moments(m.row(a) + begin, m.S, D, m.w.data + begin, m.centre.data() + a * D, n,
+                    &m.block_s1[b * m.E], &m.block_s2[b * m.E]);
+      });
+      Eigen::VectorXd mean1 = Eigen::VectorXd::Zero(D);
+      Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(D, D);
+      for (int b = 0; b < m.nb; ++b) {
+        for (int j = 0; j < D; ++j) mean1[j] += m.block_s1[b * m.E + j];
+        for (int j = 0; j < D; ++j)
+          for (int kk = j; kk < D; ++kk) cov(j, kk) += m.block_cross[b * D * D + j * D + kk];
+      }
+      mean1 /= total;
+      cov /= total;
+      for (int j = 0; j < D; ++j)
+        for (int kk = j; kk < D; ++kk) {
+          cov(j, kk) -= mean1[j] * mean1[kk];
+          cov(kk, j) = cov(j, kk);
+        }
+      // A floor keeps the proposal alive if the cloud has collapsed in some direction.
+      for (int j = 0; j < D; ++j)
+        cov(j, j) += 1e-12 * cov.diagonal().maxCoeff() + 1e-300;
+
+      m.build_cdf();
+      const uint64_t key = m.N > 0 ? rng_.next_u64() : 0;
+      const double shared = rng_.uniform();
+      m.for_blocks([&](int b, std::size_t begin, std::size_t n) {
+        Rng br(key, static_cast<uint64_t>(b));
+        resample_block(settings_.resampler, m.cdf.data, N, N, begin, begin + n, shared, br,
+                       m.idx.data + begin);
+        m.k.gather_jitter(m.row(a), m.S, D, m.idx.data + begin, nullptr, nullptr, n,
+                          m.other_row(a) + begin, m.S);
+      });
+      m.row_buf[a] = 1 - m.row_buf[a];
+      std::fill(lw, lw + N, 0.0);
+
+      // Target: prior x exp(-(q0 - 2 b.x + x'Qx) / 2) with this move's statistics times phi.
+      const Eigen::MatrixXd Q = m.Q_prev + phi * Qm;
+      const Eigen::VectorXd bvec = m.b_prev.col(a) + phi * bm;
+      const double q0 = m.q0_prev[a] + phi * q0m;
+      const double* pm = m.prior_mean.data() + a * D;
+      const double* pis = m.prior_inv_std.data() + a * D;
+      m.for_blocks([&](int, std::size_t begin, std::size_t n) {
+        m.k.row_logtarget(m.row(a) + begin, m.S, D, Q.data(), bvec.data(), q0, pm, pis, n,
+                          m.lt.data + begin);
+      });
+      Eigen::LLT<Eigen::MatrixXd> llt(cov);
+      const Eigen::MatrixXd chol = llt.info() == Eigen::Success
+                                       ? Eigen::MatrixXd(llt.matrixL())
+                                       : Eigen::MatrixXd(cov.diagonal().cwiseSqrt().asDiagonal());
+      for (int sweep = 0; sweep < settings_.metropolis_sweeps; ++sweep) {
+        // Row-major lower-triangular step matrix for the kernel.
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Lr =
+            chol * m.mh_scale[a];
+        const uint64_t skey = rng_.next_u64();
+        m.for_blocks([&](int b, std::size_t begin, std::size_t n) {
+          Rng br(skey, static_cast<uint64_t>(b));
+          float* zb = m.z.data + begin * m.E;
+          br.fill_normal(zb, D * n);
+          br.fill_uniform(m.uni.data + begin, n);
+          m.block_acc[b] = m.k.row_metropolis(m.row(a) + begin, m.S, D, Lr.data(), zb,
+                                              m.uni.data + begin, Q.data(), bvec.data(), q0, pm,
+                                              pis, n, m.lt.data + begin);
+        });
+        std::size_t acc = 0;
+        for (std::size_t x : m.block_acc) acc += x;
+        accepted += acc;
+        proposed += static_cast<std::size_t>(N);
+        // Keep the acceptance rate near the 0.234 to 0.44 band of optimal random walks.
+        const double rate = static_cast<double>(acc) / N;
+        if (rate < 0.15) m.mh_scale[a] *= 0.7;
+        else if (rate > 0.45) m.mh_scale[a] *= 1.3;
+      }
+      move_loglik();
+    };
+
+    move_loglik();
+    double phi = 0.0;
+    int stages = 0;
+    while (phi < 1.0) {
+      const double rem = 1.0 - phi;
+      double delta = rem;
+      if (stages + 1 >= settings_.max_stages) {
+        delta = rem;  // out of stages: take the rest of the move at once
+      } else if (m.ess_of(lw, la, rem) < tau) {
+        if (m.ess_of(lw, la, 0.0) < tau) {
+          resample_move(phi);  // weights already poor: refresh before tempering on
+          ++stages;
+          continue;
+        }
+        // Largest delta in (0, rem) that keeps ESS >= tau, by bisection on log(delta).
+        double lo = std::log(rem) - 40.0, hi = std::log(rem);
+        for (int it = 0; it < 30; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          if (m.ess_of(lw, la, std::exp(mid)) >= tau) lo = mid;
+          else hi = mid;
+        }
+        delta = std::exp(lo);
+      }
+      for (int i = 0; i < N; ++i) lw[i] += delta * la[i];
+      phi = delta >= rem ? 1.0 : phi + delta;
+      ++stages;
+      const double ess = m.ess_of(lw, la, 0.0);
+      if (!std::isfinite(ess)) return Status::kDegenerate;
+      if (phi < 1.0 || ess < tau) resample_move(phi);
+    }
+    stages_total += stages;
+    ess_min = std::min(ess_min, m.ess_of(lw, la, 0.0));
+  }
+  // The move joins the history.
+  m.Q_prev += Qm;
+  for (int a = 0; a < A; ++a) {
+    m.b_prev.col(a) += c * (u[a] * inv_s2);
+    m.q0_prev[a] += u[a] * u[a] * inv_s2;
+  }
+
+  // Estimate: each row's weighted mean.
+  for (int a = 0; a < A; ++a) {
+    const double total = m.weights_from(m.logw.data + a * m.S);
+    if (!(total > 0.0)) return Status::kDegenerate;
+    m.weighted_mean_std(a, a + 1, total, &estimate_, &spread_);
+  }
+  for (int a = 0; a < A; ++a)
+    for (int j = 0; j < D; ++j) m.centre[a * D + j] = estimate_(a, j);
+  report->ess_fraction = ess_min;
+  report->stages = stages_total;
+  report->acceptance = proposed > 0 ? static_cast<double>(accepted) / proposed : 0.0;
+  return Status::kOk;
+}
+
+}  // namespace ijpf::filter
