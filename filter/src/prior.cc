@@ -18,7 +18,10 @@ constexpr int kVersion = 1;
 
 [[noreturn]] void fail(const std::string& source, const std::string& field,
                        const std::string& what) {
-  throw PriorError(source + ": " + field + ": " + what);
+  std::string line = source + ": " + field + ": " + what;
+  for (char& c : line)
+    if (c == '\n' || c == '\r') c = ' ';  // one line, whatever the parser quoted
+  throw PriorError(line);
 }
 
 std::string shape_of(const json& j) {
@@ -90,6 +93,8 @@ Prior parse_prior(const std::string& text, const std::string& source) {
     doc = json::parse(text);
   } catch (const json::parse_error& e) {
     fail(source, "(file)", std::string("not valid JSON: ") + e.what());
+  } catch (const json::out_of_range& e) {
+    fail(source, "(file)", std::string("a number is not finite in double precision: ") + e.what());
   }
   if (!doc.is_object()) fail(source, "(file)", "expected a JSON object at the top");
   static const char* const kKnown[] = {"format", "version", "hand", "samples", "actuators",

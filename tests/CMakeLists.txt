@@ -1,0 +1,24 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit tests: fast, no simulation.
+add_executable(ijpf_filter_tests
+  filter/estimator_test.cc
+  filter/linear_posterior_test.cc
+  filter/particle_filter_test.cc
+  filter/prior_test.cc
+  filter/resample_test.cc
+  filter/rng_test.cc)
+target_include_directories(ijpf_filter_tests PRIVATE ${PROJECT_SOURCE_DIR}/filter/src)
+target_link_libraries(ijpf_filter_tests PRIVATE ijpf::filter GTest::gtest_main ijpf_options)
+gtest_discover_tests(ijpf_filter_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# Statistical acceptance trials of the estimators (100 seeded systems each).
+add_executable(ijpf_filter_trials filter/trials_test.cc)
+target_link_libraries(ijpf_filter_trials PRIVATE ijpf::filter GTest::gtest_main ijpf_options)
+gtest_discover_tests(ijpf_filter_trials PROPERTIES LABELS trials DISCOVERY_TIMEOUT 60)
+
+# The command line.
+add_test(NAME cli.bench_filter_json
+         COMMAND ${CMAKE_COMMAND} -DIJPF=$<TARGET_FILE:ijpf> -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_filter.cmake)
+set_tests_properties(cli.bench_filter_json PROPERTIES LABELS unit)

@@ -1,0 +1,146 @@
+// The random streams: determinism, the normal and uniform distributions' moments, and the float
+// polynomials of the vectorized Box-Muller checked against libm on the same random bits.
+#include "ijpf/filter/rng.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "kernels.h"
+
+namespace ijpf::filter {
+namespace {
+
+TEST(Rng, SameSeedAndStreamGiveTheSameNumbers) {
+  Rng a(42, 3), b(42, 3);
+  std::vector<float> za(1000), zb(1000);
+  a.fill_normal(za.data(), za.size());
+  b.fill_normal(zb.data(), zb.size());
+  EXPECT_EQ(za, zb);
+  EXPECT_EQ(a.next_u64(), b.next_u64());
+  EXPECT_EQ(a.uniform(), b.uniform());
+}
+
+TEST(Rng, DifferentStreamsAndSeedsDiffer) {
+  Rng a(42, 0), b(42, 1), c(43, 0);
+  std::vector<float> za(64), zb(64), zc(64);
+  a.fill_normal(za.data(), za.size());
+  b.fill_normal(zb.data(), zb.size());
+  c.fill_normal(zc.data(), zc.size());
+  EXPECT_NE(za, zb);
+  EXPECT_NE(za, zc);
+}
+
+// Moments of N(0, 1): mean 0, variance 1, fourth moment 3, P(|z| > 2) = 0.0455. Tolerances are
+// 5 standard errors for n = 2^20 draws.
+TEST(Rng, NormalsHaveStandardNormalMoments) {
+  const std::size_t n = 1 << 20;
+  std::vector<float> z(n);
+  Rng rng(7);
+  rng.fill_normal(z.data(), n);
+  double m1 = 0, m2 = 0, m4 = 0, beyond2 = 0;
+  for (float v : z) {
+    m1 += v;
+    m2 += double(v) * v;
+    m4 += double(v) * v * v * v;
+    beyond2 += std::abs(v) > 2.0f;
+  }
+  m1 /= n;
+  m2 /= n;
+  m4 /= n;
+  beyond2 /= n;
+  EXPECT_NEAR(m1, 0.0, 5 * std::sqrt(1.0 / n));
+  EXPECT_NEAR(m2, 1.0, 5 * std::sqrt(2.0 / n));
+  EXPECT_NEAR(m4, 3.0, 5 * std::sqrt(96.0 / n));
+  EXPECT_NEAR(beyond2, 0.0455, 5 * std::sqrt(0.0455 * (1 - 0.0455) / n));
+}
+
+// Uniform on [0, 1): mean 1/2, variance 1/12, never 1.
+TEST(Rng, UniformsHaveUniformMoments) {
+  const std::size_t n = 1 << 20;
+  std::vector<double> u(n);
+  Rng rng(9);
+  rng.fill_uniform(u.data(), n);
+  double m1 = 0, m2 = 0, lo = 1, hi = 0;
+  for (double v : u) {
+    m1 += v;
+    m2 += v * v;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  m1 /= n;
+  const double var = m2 / n - m1 * m1;
+  EXPECT_NEAR(m1, 0.5, 5 * std::sqrt(1.0 / 12 / n));
+  EXPECT_NEAR(var, 1.0 / 12, 5 * std::sqrt(1.0 / 180 / n));
+  EXPECT_GE(lo, 0.0);
+  EXPECT_LT(hi, 1.0);
+}
+
+// xoshiro256++ as published (Blackman and Vigna), one lane.
+uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+uint64_t xoshiro(uint64_t* s) {
+  const uint64_t r = rotl(s[0] + s[3], 23) + s[0];
+  const uint64_t t = s[1] << 17;
+  s[2] ^= s[0];
+  s[3] ^= s[1];
+  s[1] ^= s[2];
+  s[0] ^= s[3];
+  s[2] ^= t;
+  s[3] = rotl(s[3], 45);
+  return r;
+}
+
+// Every kernel variant maps the same random bits to the same normals as double-precision libm
+// would: radius sqrt(-2 ln u1) with u1 = (bits 41..63 + 1) / 2^23, angle from bits 14..37.
+TEST(Rng, BoxMullerPolynomialsMatchLibmForEveryKernel) {
+  const detail::Kernels* all[3];
+  const int count = detail::available_kernels(all, 3);
+  ASSERT_GE(count, 1);
+  for (int kv = 0; kv < count; ++kv) {
+    SCOPED_TRACE(all[kv]->name);
+    constexpr int L = detail::kRngLanes;
+    uint64_t state[4 * L], ref[L][4];
+    for (int l = 0; l < L; ++l)
+      for (int w = 0; w < 4; ++w) state[w * L + l] = ref[l][w] = mix64(l * 4 + w + 1);
+    const int blocks = 200;
+    std::vector<float> out(blocks * detail::kNormalsPerBlock);
+    all[kv]->fill_normal(state, out.data(), blocks);
+    double worst = 0.0;
+    for (int b = 0; b < blocks; ++b)
+      for (int l = 0; l < L; ++l) {
+        const uint64_t r = xoshiro(ref[l]);
+        const double u1 = static_cast<double>((r >> 41) + 1) * 0x1p-23;
+        const double t = (static_cast<double>((r >> 16) & 0x3fffff) + 0.5) * 0x1p-22;
+        const double angle = (t - 0.5) * M_PI / 2 + ((r >> 14) & 3) * M_PI / 2;
+        const double radius = std::sqrt(-2.0 * std::log(u1));
+        worst = std::max(worst, std::abs(out[b * 2 * L + l] - radius * std::cos(angle)));
+        worst = std::max(worst, std::abs(out[b * 2 * L + L + l] - radius * std::sin(angle)));
+      }
+    EXPECT_LT(worst, 5e-6);
+  }
+}
+
+// The weight exponential of every variant against std::exp, and exactly 0 below exp(-708).
+TEST(Kernels, ExponentialMatchesLibm) {
+  const detail::Kernels* all[3];
+  const int count = detail::available_kernels(all, 3);
+  std::vector<double> x(4001), w(4001);
+  for (int i = 0; i <= 4000; ++i) x[i] = -750.0 + 750.0 * i / 4000.0;
+  for (int kv = 0; kv < count; ++kv) {
+    SCOPED_TRACE(all[kv]->name);
+    const double sum = all[kv]->exp_shifted(x.data(), 0.0, x.size(), w.data());
+    double ref_sum = 0.0;
+    for (int i = 0; i <= 4000; ++i) {
+      const double e = x[i] < -708.0 ? 0.0 : std::exp(x[i]);
+      ref_sum += e;
+      if (e == 0.0) EXPECT_EQ(w[i], 0.0) << x[i];
+      else EXPECT_NEAR(w[i] / e, 1.0, 1e-14) << x[i];
+    }
+    EXPECT_NEAR(sum / ref_sum, 1.0, 1e-14);
+  }
+}
+
+}  // namespace
+}  // namespace ijpf::filter
