@@ -30,8 +30,10 @@ struct Kernels {
                       int row_end, const double* u, const double* chi, double scale,
                       std::size_t n, bool accumulate, double* out);
 
-  // w[i] = exp(logw[i] - shift), exactly 0 below exp(-708); returns sum_i w[i].
-  double (*exp_shifted)(const double* logw, double shift, std::size_t n, double* w);
+  // w[i] = exp(logw[i] - shift), exactly 0 below exp(-708); returns sum_i w[i] and, when sum_sq
+  // is not null, stores sum_i w[i]^2 there.
+  double (*exp_shifted)(const double* logw, double shift, std::size_t n, double* w,
+                        double* sum_sq);
 
   // Weighted first and second moments about centre c[e] for entries [0, E):
   // s1[e] += sum_i w_i (x - c_e), s2[e] += sum_i w_i (x - c_e)^2.
@@ -47,6 +49,12 @@ struct Kernels {
   void (*gather_jitter)(const double* src, std::size_t src_stride, int entries,
                         const int32_t* idx, const float* z, const double* scale, std::size_t n,
                         double* dst, std::size_t dst_stride);
+
+  // Resampler pass 1 (see resample.h) over cdf[0 .. n): below[j] = number of targets
+  // (i + U_i) / inv_step below cdf[j], U_i = uniforms[i], or uniforms[0] when shared.
+  void (*count_targets_below)(const double* cdf, std::size_t n, double inv_step,
+                              std::size_t n_out, const double* uniforms, bool shared,
+                              int32_t* below);
 
   // Log target of one row of D entries for every particle, linear-Gaussian model:
   //   out[i] = -0.5 * (q0 - 2 b.x + x' Q x) - 0.5 * sum_j ((x_j - m_j) / s_j)^2

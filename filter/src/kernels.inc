@@ -160,14 +160,46 @@ void move_loglik(const double* rho, std::size_t stride, int pose_dims, int row_b
     move_loglik_d<6>(rho, stride, row_begin, row_end, u, chi, scale, n, accumulate, out);
 }
 
+// Reductions keep 16 partial sums, one per lane, in two 8-wide vector accumulators (GCC vector
+// extensions: AVX-512 registers here, pairs or quads of SSE registers in the generic build),
+// added in a fixed order at the end. The compiler may not reorder a floating-point sum itself;
+// this way the sums vectorize and give the same bits on every run. (No function takes or
+// returns a vector: that would change the ABI between the builds.)
+typedef double v8d __attribute__((vector_size(64)));
+constexpr int kAcc = 16;
+
+inline double sum_lanes(const v8d& lo, const v8d& hi, const double* tail) {
+  double t[kAcc];
+  __builtin_memcpy(t, &lo, 64);
+  __builtin_memcpy(t + 8, &hi, 64);
+  double s = 0.0;
+  for (int l = 0; l < kAcc; ++l) s += t[l] + tail[l];
+  return s;
+}
+
+#define IJPF_LOAD8(v, p) __builtin_memcpy(&(v), (p), 64)
+
 double exp_shifted(const double* __restrict logw, double shift, std::size_t n,
-                   double* __restrict w) {
-  double sum = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    w[i] = exp_nonpositive(logw[i] - shift);
-    sum += w[i];
+                   double* __restrict w, double* sum_sq) {
+  for (std::size_t i = 0; i < n; ++i) w[i] = exp_nonpositive(logw[i] - shift);
+  v8d a0 = {}, a1 = {}, q0 = {}, q1 = {};
+  std::size_t i = 0;
+  for (; i + kAcc <= n; i += kAcc) {
+    v8d w0, w1;
+    IJPF_LOAD8(w0, w + i);
+    IJPF_LOAD8(w1, w + i + 8);
+    a0 += w0;
+    a1 += w1;
+    q0 += w0 * w0;
+    q1 += w1 * w1;
   }
-  return sum;
+  double t1[kAcc] = {}, t2[kAcc] = {};
+  for (int l = 0; i < n; ++i, ++l) {
+    t1[l] = w[i];
+    t2[l] = w[i] * w[i];
+  }
+  if (sum_sq != nullptr) *sum_sq = sum_lanes(q0, q1, t2);
+  return sum_lanes(a0, a1, t1);
 }
 
 void moments(const double* __restrict rho, std::size_t stride, int entries,
@@ -176,14 +208,29 @@ void moments(const double* __restrict rho, std::size_t stride, int entries,
   for (int e = 0; e < entries; ++e) {
     const double* x = rho + static_cast<std::size_t>(e) * stride;
     const double c = centre[e];
-    double a1 = 0.0, a2 = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double d = x[i] - c;
-      a1 += w[i] * d;
-      a2 += w[i] * d * d;
+    v8d m0 = {}, m1 = {}, q0 = {}, q1 = {};
+    std::size_t i = 0;
+    for (; i + kAcc <= n; i += kAcc) {
+      v8d x0, x1, w0, w1;
+      IJPF_LOAD8(x0, x + i);
+      IJPF_LOAD8(x1, x + i + 8);
+      IJPF_LOAD8(w0, w + i);
+      IJPF_LOAD8(w1, w + i + 8);
+      const v8d d0 = x0 - c, d1 = x1 - c;
+      const v8d wd0 = w0 * d0, wd1 = w1 * d1;
+      m0 += wd0;
+      m1 += wd1;
+      q0 += wd0 * d0;
+      q1 += wd1 * d1;
     }
-    s1[e] += a1;
-    s2[e] += a2;
+    double t1[kAcc] = {}, t2[kAcc] = {};
+    for (int l = 0; i < n; ++i, ++l) {
+      const double d = x[i] - c;
+      t1[l] = w[i] * d;
+      t2[l] = w[i] * d * d;
+    }
+    s1[e] += sum_lanes(m0, m1, t1);
+    s2[e] += sum_lanes(q0, q1, t2);
   }
 }
 
@@ -195,10 +242,42 @@ void cross_moments(const double* __restrict rho, std::size_t stride, int dims,
     for (int k = j; k < dims; ++k) {
       const double* xk = rho + static_cast<std::size_t>(k) * stride;
       const double cj = centre[j], ck = centre[k];
-      double acc = 0.0;
-      for (std::size_t i = 0; i < n; ++i) acc += w[i] * (xj[i] - cj) * (xk[i] - ck);
-      s[j * dims + k] += acc;
+      v8d a0 = {}, a1 = {};
+      std::size_t i = 0;
+      for (; i + kAcc <= n; i += kAcc) {
+        v8d xj0, xj1, xk0, xk1, w0, w1;
+        IJPF_LOAD8(xj0, xj + i);
+        IJPF_LOAD8(xj1, xj + i + 8);
+        IJPF_LOAD8(xk0, xk + i);
+        IJPF_LOAD8(xk1, xk + i + 8);
+        IJPF_LOAD8(w0, w + i);
+        IJPF_LOAD8(w1, w + i + 8);
+        a0 += w0 * (xj0 - cj) * (xk0 - ck);
+        a1 += w1 * (xj1 - cj) * (xk1 - ck);
+      }
+      double t[kAcc] = {};
+      for (int l = 0; i < n; ++i, ++l) t[l] = w[i] * (xj[i] - cj) * (xk[i] - ck);
+      s[j * dims + k] += sum_lanes(a0, a1, t);
     }
+  }
+}
+
+#undef IJPF_LOAD8
+
+// Pass 1 of the resampler (resample.h): targets below each cdf value.
+void count_targets_below(const double* __restrict cdf, std::size_t n, double inv_step,
+                         std::size_t n_out, const double* __restrict uniforms, bool shared,
+                         int32_t* __restrict below) {
+  const double max_k = static_cast<double>(n_out);
+  const double u0 = uniforms[0];
+  for (std::size_t j = 0; j < n; ++j) {
+    const double x = cdf[j] * inv_step;
+    const double kf = __builtin_fmin(__builtin_floor(x), max_k);
+    const int32_t k = static_cast<int32_t>(kf);
+    // Target k itself (stratum k) when k < n_out; index n_out - 1 is a safe read otherwise.
+    const int32_t ks = k < static_cast<int32_t>(n_out) ? k : static_cast<int32_t>(n_out) - 1;
+    const double u = shared ? u0 : uniforms[ks];
+    below[j] = k + static_cast<int32_t>(k < static_cast<int32_t>(n_out) && u < x - kf);
   }
 }
 
@@ -301,8 +380,9 @@ std::size_t row_metropolis(double* rho, std::size_t stride, int dims, const doub
 
 extern const Kernels kKernels;
 const Kernels kKernels = {
-    IJPF_KERNEL_NAME, fill_normal,   fill_uniform,  move_loglik,    exp_shifted,
-    moments,          cross_moments, gather_jitter, row_logtarget, row_metropolis,
+    IJPF_KERNEL_NAME, fill_normal,   fill_uniform,  move_loglik,         exp_shifted,
+    moments,          cross_moments, gather_jitter, count_targets_below, row_logtarget,
+    row_metropolis,
 };
 
 }  // namespace ijpf::filter::detail::IJPF_KERNEL_NS

@@ -49,9 +49,11 @@ struct ParticleFilter::Impl {
   AlignedArray<double> buf[2];
   std::vector<int> row_buf;  // which buffer holds row a
   AlignedArray<double> logw, ell, w, cdf, lt, uni;
-  AlignedArray<int32_t> idx;
+  AlignedArray<int32_t> idx, below;
+  AlignedArray<double> lt_scratch;
   AlignedArray<float> z;
-  std::vector<double> block_w, block_w2, block_s1, block_s2, block_cross, block_max;
+  std::vector<double> block_w, block_w2, block_s1, block_s2, block_cross, block_max, block_scale;
+  double sum_w2 = 0.0;
   std::vector<std::size_t> block_acc;
 
   Eigen::VectorXd prior_mean, prior_inv_std;  // E, row-major
@@ -75,6 +77,8 @@ struct ParticleFilter::Impl {
     lt.resize(S);
     uni.resize(S);
     idx.resize(S);
+    below.resize(S);
+    lt_scratch.resize(S);
     z.resize(E * S);
     block_w.resize(nb);
     block_w2.resize(nb);
@@ -82,6 +86,7 @@ struct ParticleFilter::Impl {
     block_s2.resize(nb * E);
     block_cross.resize(nb * D * D);
     block_max.resize(nb);
+    block_scale.resize(nb);
     block_acc.resize(nb);
     mh_scale.assign(A, 2.38 / std::sqrt(static_cast<double>(D)));
   }
@@ -101,76 +106,121 @@ struct ParticleFilter::Impl {
     }
   }
 
-  // Weights w = exp(lw - max lw) into w[], with block sums; returns the total (0 if degenerate).
-  double weights_from(const double* lw) {
+  // Normalizing weights (Algorithm 1, line 8) in one pass over the particles, block by block:
+  // produce(b, begin, n) writes the block's log weights, then w = exp(lw - block max) (the best
+  // particle of each block has weight 1, so they cannot all underflow), the block's sums of w and
+  // w^2, its local prefix sums (cdf), optionally the resampler's uniforms for its outputs (stream
+  // (key, 2b)), and extra(b, begin, n) with these block-relative weights. Afterwards block b's
+  // weights count block_scale[b] = exp(max_b - max) times: every sum over w taken per block must
+  // be scaled by it. Returns the total weight, 0 when it is not usable.
+  template <class Produce, class Extra>
+  double weights_from(double* lw, bool draw_targets, uint64_t key, Resampler kind,
+                      Produce&& produce, Extra&& extra) {
     for_blocks([&](int b, std::size_t begin, std::size_t n) {
+      produce(b, begin, n);
       double m = -std::numeric_limits<double>::infinity();
       for (std::size_t i = 0; i < n; ++i) m = std::max(m, lw[begin + i]);
       block_max[b] = m;
+      if (std::isfinite(m)) {
+        block_w[b] = k.exp_shifted(lw + begin, m, n, w.data + begin, &block_w2[b]);
+      } else {
+        std::fill(w.data + begin, w.data + begin + n, 0.0);
+        block_w[b] = block_w2[b] = 0.0;
+      }
+      double s = 0.0;
+      for (std::size_t i = 0; i < n; ++i) cdf[begin + i] = (s += w[begin + i]);
+      if (draw_targets && kind == Resampler::kStratified) {
+        Rng br(key, 2 * static_cast<uint64_t>(b));
+        br.fill_uniform(uni.data + begin, n);
+      }
+      extra(b, begin, n);
     });
+    if (draw_targets && kind == Resampler::kSystematic) uni[0] = Rng(key, 1).uniform();
     double mx = -std::numeric_limits<double>::infinity();
     for (double m : block_max) mx = std::max(mx, m);
     if (!std::isfinite(mx)) return 0.0;
-    for_blocks([&](int b, std::size_t begin, std::size_t n) {
-      block_w[b] = k.exp_shifted(lw + begin, mx, n, w.data + begin);
-      double s2 = 0.0;
-      for (std::size_t i = 0; i < n; ++i) s2 += w[begin + i] * w[begin + i];
-      block_w2[b] = s2;
-    });
-    double total = 0.0;
-    for (double s : block_w) total += s;
-    return total;
+    double total = 0.0, total2 = 0.0;
+    for (int b = 0; b < nb; ++b) {
+      block_scale[b] = std::isfinite(block_max[b]) ? std::exp(block_max[b] - mx) : 0.0;
+      total += block_w[b] * block_scale[b];
+      total2 += block_w2[b] * block_scale[b] * block_scale[b];
+    }
+    sum_w2 = total2;
+    return std::isfinite(total) ? total : 0.0;
+  }
+  template <class Extra>
+  double weights_from(double* lw, bool draw_targets, uint64_t key, Resampler kind,
+                      Extra&& extra) {
+    return weights_from(lw, draw_targets, key, kind, [](int, std::size_t, std::size_t) {},
+                        extra);
+  }
+  double weights_from(double* lw) {
+    return weights_from(lw, false, 0, Resampler::kStratified, [](int, std::size_t, std::size_t) {});
   }
   double ess_fraction(double total) const {
-    double s2 = 0.0;
-    for (double s : block_w2) s2 += s;
-    return s2 > 0.0 ? total * total / s2 / N : 0.0;
+    return sum_w2 > 0.0 ? total * total / sum_w2 / N : 0.0;
   }
 
   // ESS / N of the weights exp(lw + delta * l), serial (cheap next to the rest).
   double ess_of(const double* lw, const double* l, double delta) {
     double mx = -std::numeric_limits<double>::infinity();
     for (int i = 0; i < N; ++i) mx = std::max(mx, lw[i] + delta * l[i]);
-    for (int i = 0; i < N; ++i) cdf[i] = lw[i] + delta * l[i];
-    const double s1 = k.exp_shifted(cdf.data, mx, N, w.data);
+    for (int i = 0; i < N; ++i) lt_scratch[i] = lw[i] + delta * l[i];
     double s2 = 0.0;
-    for (int i = 0; i < N; ++i) s2 += w[i] * w[i];
+    const double s1 = k.exp_shifted(lt_scratch.data, mx, N, w.data, &s2);
     return s1 * s1 / s2 / N;
   }
 
-  // Inclusive prefix sums of w[] into cdf[], per block then offset.
-  void build_cdf() {
-    for_blocks([&](int, std::size_t begin, std::size_t n) {
-      double s = 0.0;
-      for (std::size_t i = 0; i < n; ++i) {
-        s += w[begin + i];
-        cdf[begin + i] = s;
-      }
-    });
+  // Algorithm 1, line 9, after weights_from(..., draw_targets = true): resample rows [r0, r1)
+  // into the other buffer, adding scale[e] * N(0, 1) to entry e when scale is not null (normals
+  // from stream (key, 2b + 1)), and make it current.
+  void resample_rows(int r0, int r1, double total, uint64_t key, Resampler kind,
+                     const double* scale) {
     std::vector<double> offset(nb, 0.0);
-    for (int b = 1; b < nb; ++b) offset[b] = offset[b - 1] + block_w[b - 1];
+    for (int b = 1; b < nb; ++b) offset[b] = offset[b - 1] + block_w[b - 1] * block_scale[b - 1];
     for_blocks([&](int b, std::size_t begin, std::size_t n) {
-      for (std::size_t i = 0; i < n; ++i) cdf[begin + i] += offset[b];
+      const double sc = block_scale[b];
+      for (std::size_t i = 0; i < n; ++i) cdf[begin + i] = offset[b] + sc * cdf[begin + i];
+      count_targets_below(kind, cdf.data, begin, begin + n, N, total, N, uni.data,
+                          below.data);
     });
+    for_blocks([&](int b, std::size_t begin, std::size_t n) {
+      indices_from_counts(below.data, N, begin, begin + n, idx.data + begin);
+      const float* zb = nullptr;
+      if (scale != nullptr) {
+        Rng br(key, 2 * static_cast<uint64_t>(b) + 1);
+        float* zw = z.data + begin * E;
+        br.fill_normal(zw, static_cast<std::size_t>(r1 - r0) * D * n);
+        zb = zw;
+      }
+      for (int a = r0; a < r1; ++a)
+        k.gather_jitter(row(a), S, D, idx.data + begin,
+                        zb ? zb + static_cast<std::size_t>(a - r0) * D * n : nullptr,
+                        scale ? scale + a * D : nullptr, n, other_row(a) + begin, S);
+    });
+    for (int a = r0; a < r1; ++a) row_buf[a] = 1 - row_buf[a];
   }
 
-  // Weighted mean and std of rows [r0, r1) under w[] (total weight `total`), about centre.
-  void weighted_mean_std(int r0, int r1, double total, Eigen::MatrixXd* mean,
-                         Eigen::MatrixXd* stdev) {
-    std::fill(block_s1.begin(), block_s1.end(), 0.0);
-    std::fill(block_s2.begin(), block_s2.end(), 0.0);
-    for_blocks([&](int b, std::size_t begin, std::size_t n) {
-      for (int a = r0; a < r1; ++a)
-        k.moments(row(a) + begin, S, D, w.data + begin, centre.data() + a * D, n,
-                  &block_s1[b * E + a * D], &block_s2[b * E + a * D]);
-    });
+  // Inside a block pass, after w is set: weighted moments of rows [r0, r1) about centre.
+  void accumulate_moments(int b, std::size_t begin, std::size_t n, int r0, int r1) {
+    double* s1 = &block_s1[b * E];
+    double* s2 = &block_s2[b * E];
+    std::fill(s1 + r0 * D, s1 + r1 * D, 0.0);
+    std::fill(s2 + r0 * D, s2 + r1 * D, 0.0);
+    for (int a = r0; a < r1; ++a)
+      k.moments(row(a) + begin, S, D, w.data + begin, centre.data() + a * D, n, s1 + a * D,
+                s2 + a * D);
+  }
+  // Weighted mean and std of rows [r0, r1) from the block sums (combined in block order).
+  void finish_mean_std(int r0, int r1, double total, Eigen::MatrixXd* mean,
+                       Eigen::MatrixXd* stdev) {
     for (int a = r0; a < r1; ++a)
       for (int j = 0; j < D; ++j) {
         const int e = a * D + j;
         double s1 = 0.0, s2 = 0.0;
         for (int b = 0; b < nb; ++b) {
-          s1 += block_s1[b * E + e];
-          s2 += block_s2[b * E + e];
+          s1 += block_scale[b] * block_s1[b * E + e];
+          s2 += block_scale[b] * block_s2[b * E + e];
         }
         const double m1 = s1 / total;
         (*mean)(a, j) = centre[e] + m1;
@@ -273,42 +323,32 @@ Status ParticleFilter::update_latest_move(const double* u, const double* chi, St
   const bool gaussian = settings_.kernel == ParticleFilterSettings::Kernel::kGaussian;
   double* lw = m.logw.data;
 
-  // Line 7 and equation 8: predicted moves and their log weights.
-  m.for_blocks([&](int, std::size_t begin, std::size_t n) {
-    for (int a = 0; a < A; ++a)
-      m.k.move_loglik(m.row(a) + begin, m.S, D, 0, 1, u + a, chi, gaussian ? 0.5 / sigma2 : 1.0,
-                      n, a > 0, lw + begin);
-    if (!gaussian)
-      for (std::size_t i = 0; i < n; ++i) lw[begin + i] = -std::sqrt(-lw[begin + i]) / (2 * sigma2);
-  });
-
-  // Line 8: normalize (the largest weight becomes 1, so they cannot all underflow), then the
-  // weighted mean (the estimate) and std (roughening scale, equation 9).
-  const double total = m.weights_from(lw);
-  if (!(total > 0.0) || !std::isfinite(total)) return Status::kDegenerate;
+  // Lines 7 and 8 in one pass per block: predicted moves, log weights (equation 8), normalized
+  // weights, and the weighted moments: the mean is the estimate (line 11), the std the
+  // roughening scale and equation 9's spread.
+  const uint64_t key = rng_.next_u64();
+  const double total = m.weights_from(
+      lw, true, key, settings_.resampler,
+      [&](int, std::size_t begin, std::size_t n) {
+        for (int a = 0; a < A; ++a)
+          m.k.move_loglik(m.row(a) + begin, m.S, D, 0, 1, u + a, chi,
+                          gaussian ? 0.5 / sigma2 : 1.0, n, a > 0, lw + begin);
+        if (!gaussian)
+          for (std::size_t i = 0; i < n; ++i)
+            lw[begin + i] = -std::sqrt(-lw[begin + i]) / (2 * sigma2);
+      },
+      [&](int b, std::size_t begin, std::size_t n) { m.accumulate_moments(b, begin, n, 0, A); });
+  if (!(total > 0.0)) return Status::kDegenerate;
   report->ess_fraction = m.ess_fraction(total);
-  m.weighted_mean_std(0, A, total, &estimate_, &spread_);
+  m.finish_mean_std(0, A, total, &estimate_, &spread_);
   for (int a = 0; a < A; ++a)
     for (int j = 0; j < D; ++j) m.centre[a * D + j] = estimate_(a, j);
 
   // Line 9: stratified resampling, then roughening along each parameter axis.
-  m.build_cdf();
-  const uint64_t key = rng_.next_u64();
-  const double shared = rng_.uniform();
   Eigen::VectorXd scale(m.E);
   for (int a = 0; a < A; ++a)
     for (int j = 0; j < D; ++j) scale[a * D + j] = settings_.roughening * spread_(a, j);
-  m.for_blocks([&](int b, std::size_t begin, std::size_t n) {
-    Rng br(key, static_cast<uint64_t>(b));
-    resample_block(settings_.resampler, m.cdf.data, m.N, m.N, begin, begin + n, shared, br,
-                   m.idx.data + begin);
-    float* zb = m.z.data + begin * m.E;
-    br.fill_normal(zb, m.E * n);
-    for (int a = 0; a < A; ++a)
-      m.k.gather_jitter(m.row(a), m.S, D, m.idx.data + begin, zb + a * D * n,
-                        scale.data() + a * D, n, m.other_row(a) + begin, m.S);
-  });
-  for (int a = 0; a < A; ++a) m.row_buf[a] = 1 - m.row_buf[a];
+  m.resample_rows(0, A, total, key, settings_.resampler, scale.data());
   return Status::kOk;
 }
 
@@ -339,23 +379,24 @@ Status ParticleFilter::update_posterior(const double* u, const double* chi, Step
 
     // Resample row a, then Metropolis sweeps on the target prior x past moves x this move^phi.
     auto resample_move = [&](double phi) {
-      const double total = m.weights_from(lw);
-      // Weighted covariance of the row: the proposal's shape.
-      std::fill(m.block_cross.begin(), m.block_cross.end(), 0.0);
-      std::fill(m.block_s1.begin(), m.block_s1.end(), 0.0);
-      std::fill(m.block_s2.begin(), m.block_s2.end(), 0.0);
-      m.for_blocks([&](int b, std::size_t begin, std::size_t n) {
-        m.k.cross_moments(m.row(a) + begin, m.S, D, m.w.data + begin, m.centre.data() + a * D,
-                          n, &m.block_cross[b * D * D]);
-        m.k.moments(m.row(a) + begin, m.S, D, m.w.data + begin, m.centre.data() + a * D, n,
-                    &m.block_s1[b * m.E], &m.block_s2[b * m.E]);
-      });
+      // Weighted mean and covariance of the row: the proposal's shape.
+      const uint64_t key = rng_.next_u64();
+      const double total = m.weights_from(
+          lw, true, key, settings_.resampler, [&](int b, std::size_t begin, std::size_t n) {
+            double* cross = &m.block_cross[b * D * D];
+            std::fill(cross, cross + D * D, 0.0);
+            m.k.cross_moments(m.row(a) + begin, m.S, D, m.w.data + begin,
+                              m.centre.data() + a * D, n, cross);
+            m.accumulate_moments(b, begin, n, a, a + 1);
+          });
       Eigen::VectorXd mean1 = Eigen::VectorXd::Zero(D);
       Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(D, D);
       for (int b = 0; b < m.nb; ++b) {
-        for (int j = 0; j < D; ++j) mean1[j] += m.block_s1[b * m.E + j];
+        const double sc = m.block_scale[b];
+        for (int j = 0; j < D; ++j) mean1[j] += sc * m.block_s1[b * m.E + a * D + j];
         for (int j = 0; j < D; ++j)
-          for (int kk = j; kk < D; ++kk) cov(j, kk) += m.block_cross[b * D * D + j * D + kk];
+          for (int kk = j; kk < D; ++kk)
+            cov(j, kk) += sc * m.block_cross[b * D * D + j * D + kk];
       }
       mean1 /= total;
       cov /= total;
@@ -368,17 +409,7 @@ Status ParticleFilter::update_posterior(const double* u, const double* chi, Step
       for (int j = 0; j < D; ++j)
         cov(j, j) += 1e-12 * cov.diagonal().maxCoeff() + 1e-300;
 
-      m.build_cdf();
-      const uint64_t key = m.N > 0 ? rng_.next_u64() : 0;
-      const double shared = rng_.uniform();
-      m.for_blocks([&](int b, std::size_t begin, std::size_t n) {
-        Rng br(key, static_cast<uint64_t>(b));
-        resample_block(settings_.resampler, m.cdf.data, N, N, begin, begin + n, shared, br,
-                       m.idx.data + begin);
-        m.k.gather_jitter(m.row(a), m.S, D, m.idx.data + begin, nullptr, nullptr, n,
-                          m.other_row(a) + begin, m.S);
-      });
-      m.row_buf[a] = 1 - m.row_buf[a];
+      m.resample_rows(a, a + 1, total, key, settings_.resampler, nullptr);
       std::fill(lw, lw + N, 0.0);
 
       // Target: prior x exp(-(q0 - 2 b.x + x'Qx) / 2) with this move's statistics times phi.
@@ -463,9 +494,13 @@ Status ParticleFilter::update_posterior(const double* u, const double* chi, Step
 
   // Estimate: each row's weighted mean.
   for (int a = 0; a < A; ++a) {
-    const double total = m.weights_from(m.logw.data + a * m.S);
+    const double total =
+        m.weights_from(m.logw.data + a * m.S, false, 0, settings_.resampler,
+                       [&](int b, std::size_t begin, std::size_t n) {
+                         m.accumulate_moments(b, begin, n, a, a + 1);
+                       });
     if (!(total > 0.0)) return Status::kDegenerate;
-    m.weighted_mean_std(a, a + 1, total, &estimate_, &spread_);
+    m.finish_mean_std(a, a + 1, total, &estimate_, &spread_);
   }
   for (int a = 0; a < A; ++a)
     for (int j = 0; j < D; ++j) m.centre[a * D + j] = estimate_(a, j);

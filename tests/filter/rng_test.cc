@@ -130,7 +130,8 @@ TEST(Kernels, ExponentialMatchesLibm) {
   for (int i = 0; i <= 4000; ++i) x[i] = -750.0 + 750.0 * i / 4000.0;
   for (int kv = 0; kv < count; ++kv) {
     SCOPED_TRACE(all[kv]->name);
-    const double sum = all[kv]->exp_shifted(x.data(), 0.0, x.size(), w.data());
+    double sum_sq = 0.0;
+    const double sum = all[kv]->exp_shifted(x.data(), 0.0, x.size(), w.data(), &sum_sq);
     double ref_sum = 0.0;
     for (int i = 0; i <= 4000; ++i) {
       const double e = x[i] < -708.0 ? 0.0 : std::exp(x[i]);

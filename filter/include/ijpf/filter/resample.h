@@ -21,11 +21,19 @@ const char* to_string(Resampler r);
 Status resample(Resampler kind, const double* weights, std::size_t n, Rng& rng, int32_t* idx,
                 std::size_t n_out);
 
-// The same for block [begin, end) of the output only, given the inclusive prefix sums `cdf` of
-// the weights (cdf[n - 1] = total) and that block's own generator: lets threads resample blocks
-// independently with a result that does not depend on how blocks are spread over threads.
-void resample_block(Resampler kind, const double* cdf, std::size_t n, std::size_t n_out,
-                    std::size_t begin, std::size_t end, double shared_offset, Rng& block_rng,
-                    int32_t* idx);
+// The same in two passes that threads can split by blocks with no shared writes and no branch per
+// draw (the particle filter's path; resample() runs both over the whole range). Targets are
+// t_i = (i + U_i) * total / n_out with U_i = uniforms[i] (stratified) or uniforms[0] for every i
+// (systematic); target i picks the first input j with cdf[j] > t_i.
+//
+// Pass 1, inputs [j_begin, j_end), given the inclusive prefix sums cdf[j] of the weights (the
+// last one equal to total): below[j] = number of targets below cdf[j]. It reads cdf[j] only.
+void count_targets_below(Resampler kind, const double* cdf, std::size_t j_begin,
+                         std::size_t j_end, std::size_t n, double total, std::size_t n_out,
+                         const double* uniforms, int32_t* below);
+// Pass 2, outputs [i_begin, i_end): idx[i] = number of inputs j with below[j] <= i, written to
+// idx[0 .. i_end - i_begin). Reads all of below (non-decreasing).
+void indices_from_counts(const int32_t* below, std::size_t n, std::size_t i_begin,
+                         std::size_t i_end, int32_t* idx);
 
 }  // namespace ijpf::filter
