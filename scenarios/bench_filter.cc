@@ -83,7 +83,7 @@ struct IdentifyOptions {
   int threads = 1;
   double noise = 0.03;
   double sigma_scale = 1.0;
-  double roughening = 0.25;
+  double roughening = 0.5;
   double epsilon = 0.15;
   double narrow = 0.2;
   std::vector<std::string> filters = {"exact", "posterior", "paper"};
@@ -166,6 +166,35 @@ int bench_identify(const IdentifyOptions& o) {
   return 0;
 }
 
+// Standard normals per second of each kernel variant this CPU runs (the roughening noise is
+// 18 of them per particle and iteration: the largest unavoidable cost of Algorithm 1).
+int bench_rng(int count, int repeats) {
+  const filter::detail::Kernels* all[3];
+  const int n = filter::detail::available_kernels(all, 3);
+  std::vector<float> out(static_cast<std::size_t>(count));
+  nlohmann::json res = nlohmann::json::object();
+  for (int v = 0; v < n; ++v) {
+    uint64_t state[4 * filter::detail::kRngLanes];
+    for (int i = 0; i < 4 * filter::detail::kRngLanes; ++i) state[i] = filter::mix64(i + 1);
+    const std::size_t blocks = out.size() / filter::detail::kNormalsPerBlock;
+    double best = 1e300;
+    for (int r = 0; r < repeats; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      all[v]->fill_normal(state, out.data(), blocks);
+      const double ns = std::chrono::duration<double, std::nano>(
+                            std::chrono::steady_clock::now() - t0).count() /
+                        (blocks * filter::detail::kNormalsPerBlock);
+      best = std::min(best, ns);
+    }
+    std::printf("%-8s %.3f ns per normal (best of %d)\n", all[v]->name, best, repeats);
+    res[all[v]->name] = std::round(best * 1000) / 1000;
+  }
+  nlohmann::json line;
+  line["ns_per_normal"] = res;
+  std::cout << line.dump() << std::endl;
+  return 0;
+}
+
 }  // namespace
 
 void add_bench(CLI::App& app, Run* run) {
@@ -190,6 +219,15 @@ void add_bench(CLI::App& app, Run* run) {
       ->check(CLI::IsMember({"paper", "posterior"}))->capture_default_str();
   f->add_option("--seed", o->seed, "Seed of the system, moves and filter")->capture_default_str();
   f->callback([run, o] { *run = [o] { return bench_filter(*o); }; });
+
+  CLI::App* r = bench->add_subcommand(
+      "rng", "Batched standard normals: ns per draw for each instruction set this CPU runs");
+  auto count = std::make_shared<int>(1 << 22);
+  auto reps = std::make_shared<int>(20);
+  r->add_option("--count", *count, "Normals per repeat")->check(CLI::Range(32, 1 << 30))
+      ->capture_default_str();
+  r->add_option("--repeats", *reps, "Repeats")->check(CLI::Range(1, 10000))->capture_default_str();
+  r->callback([run, count, reps] { *run = [count, reps] { return bench_rng(*count, *reps); }; });
 
   CLI::App* id = bench->add_subcommand(
       "identify", "Held-out prediction error after 1..N moves on seeded synthetic systems");

@@ -41,9 +41,11 @@ struct ParticleFilterSettings {
   ConvergenceSettings convergence;
   int threads = 1;
 
-  // kLatestMove only.
+  // kLatestMove only. Measured on 100 synthetic systems (BENCHMARKS.md): roughening 0.5 beat
+  // 0.1, 0.25 and 1.0; and this mode wants sigma 3 to 10 times the true residual noise, since a
+  // well-matched sigma lets one move select a handful of particles and the cloud collapses.
   Kernel kernel = Kernel::kGaussian;
-  double roughening = 0.25;  // jitter std as a multiple of each entry's weighted std
+  double roughening = 0.5;  // jitter std as a multiple of each entry's weighted std
 
   // kPosterior only.
   double ess_threshold = 0.5;
