@@ -171,6 +171,34 @@ TEST(ParticleFilter, LatestMoveWeightingCollapsesOnABroadPrior) {
   EXPECT_GT(prediction_error(pf.estimate(), held), 3 * prediction_error(exact.estimate(), held));
 }
 
+// Equation 8 on known particles: the effective sample size the filter reports equals
+// (sum w)^2 / (N sum w^2) with w_i = exp(-r_i^2 / (2 sigma^2)) (Gaussian kernel) or
+// exp(-r_i / (2 sigma^2)) (the equation as printed), r_i = ||u - rho_i chi||.
+TEST(ParticleFilter, LatestMoveWeightsFollowEquationEight) {
+  using Kernel = ParticleFilterSettings::Kernel;
+  Rng rng(41);
+  const SyntheticSystem sys = make_synthetic_system(3, 4.0, 0.03, rng);
+  const Prior prior = narrow_prior(sys, 0.3, rng);
+  const Move move = sample_move(sys, rng);
+  for (Kernel kernel : {Kernel::kGaussian, Kernel::kEquation8Norm}) {
+    ParticleFilterSettings s = settings(Weighting::kLatestMove, 64);
+    s.kernel = kernel;
+    s.sigma = kernel == Kernel::kGaussian ? 0.004 : 0.05;
+    ParticleFilter pf(prior, s, Rng(2));
+    double sw = 0.0, sw2 = 0.0;
+    for (int i = 0; i < 64; ++i) {
+      const double r = (move.u - pf.particle(i) * move.chi_delta).norm();
+      const double w = std::exp(-(kernel == Kernel::kGaussian ? r * r : r) / (2 * s.sigma * s.sigma));
+      sw += w;
+      sw2 += w * w;
+    }
+    const double expected = sw * sw / sw2 / 64;
+    ASSERT_GT(expected, 0.05);  // the check means something only if the weights differ but live
+    ASSERT_LT(expected, 0.95);
+    EXPECT_NEAR(pf.update(move).ess_fraction, expected, 1e-9);
+  }
+}
+
 TEST(ParticleFilter, SettingsOutOfRangeAreRejectedWithTheirName) {
   Rng rng(1);
   const Prior prior = narrow_prior(make_synthetic_system(3, 2.0, 0.03, rng), 0.2, rng);
