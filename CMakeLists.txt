@@ -28,6 +28,7 @@ endif()
 install(TARGETS ijpf_options EXPORT ijpfTargets)
 
 add_subdirectory(filter)
+add_subdirectory(sim)
 add_subdirectory(scenarios)
 
 if(IJPF_BUILD_TESTS)

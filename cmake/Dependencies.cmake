@@ -7,13 +7,15 @@ find_package(CLI11 REQUIRED)
 # Threads of the particle filter: OpenMP (libgomp ships with GCC).
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
-# Later targets (sim/, hal/) need these; they are checked here so that a wrong install shows at
-# configure time. Bullet must be the float64 build: CMake's own find_package(Bullet) would pick the
-# single-precision libraries on Debian.
+# The twin (sim/). Bullet must be the float64 build: CMake's own find_package(Bullet) would pick
+# the single-precision libraries on Debian.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(BULLET64 IMPORTED_TARGET bullet-float64)
-if(BULLET64_FOUND AND NOT "${BULLET64_CFLAGS}" MATCHES "BT_USE_DOUBLE_PRECISION")
+pkg_check_modules(BULLET64 REQUIRED IMPORTED_TARGET bullet-float64)
+if(NOT "${BULLET64_CFLAGS}" MATCHES "BT_USE_DOUBLE_PRECISION")
   message(FATAL_ERROR "bullet-float64.pc does not define BT_USE_DOUBLE_PRECISION: "
                       "this is not the float64 build of Bullet")
 endif()
+# The hand description: urdfdom (which parses with TinyXML, also used for ijpf's extension).
+find_package(urdfdom REQUIRED)
+# Later (hal/): AprilTag's CMake config gives apriltag::apriltag.
 find_package(apriltag QUIET)

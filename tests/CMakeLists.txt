@@ -18,6 +18,17 @@ add_executable(ijpf_filter_trials filter/trials_test.cc)
 target_link_libraries(ijpf_filter_trials PRIVATE ijpf::filter GTest::gtest_main ijpf_options)
 gtest_discover_tests(ijpf_filter_trials PROPERTIES LABELS trials DISCOVERY_TIMEOUT 60)
 
+# The hand description (no simulation: unit) and the Bullet twin (label sim).
+add_executable(ijpf_sim_unit_tests sim/hand_model_test.cc)
+target_compile_definitions(ijpf_sim_unit_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(ijpf_sim_unit_tests PRIVATE ijpf::sim GTest::gtest_main ijpf_options)
+gtest_discover_tests(ijpf_sim_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+add_executable(ijpf_sim_tests sim/finger_statics_test.cc)
+target_compile_definitions(ijpf_sim_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(ijpf_sim_tests PRIVATE ijpf::sim GTest::gtest_main ijpf_options)
+gtest_discover_tests(ijpf_sim_tests PROPERTIES LABELS sim DISCOVERY_TIMEOUT 60)
+
 # The command line.
 add_test(NAME cli.bench_filter_json
          COMMAND ${CMAKE_COMMAND} -DIJPF=$<TARGET_FILE:ijpf> -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_filter.cmake)

@@ -1,0 +1,17 @@
+# ijpf::sim: the hand description (urdfdom + ijpf's tendon extension) and the Bullet world.
+# Bullet's types stay inside this folder.
+find_path(TINYXML_INCLUDE_DIR tinyxml.h REQUIRED)
+find_library(TINYXML_LIBRARY tinyxml REQUIRED)
+
+add_library(ijpf_sim src/hand_model.cc src/hand_world.cc)
+add_library(ijpf::sim ALIAS ijpf_sim)
+set_target_properties(ijpf_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
+target_include_directories(ijpf_sim
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${TINYXML_INCLUDE_DIR})
+target_link_libraries(ijpf_sim
+  PUBLIC Eigen3::Eigen
+  PRIVATE PkgConfig::BULLET64 urdfdom::urdfdom_model ${TINYXML_LIBRARY} ijpf_options)
+install(TARGETS ijpf_sim EXPORT ijpfTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,271 @@
+#include "ijpf/sim/hand_model.h"
+
+#include <console_bridge/console.h>
+#include <tinyxml.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <urdf_parser/urdf_parser.h>
+
+namespace ijpf::sim {
+namespace {
+
+[[noreturn]] void fail(const std::string& file, const std::string& element,
+                       const std::string& what) {
+  std::string line = file + ": " + element + ": " + what;
+  for (char& c : line)
+    if (c == '\n' || c == '\r') c = ' ';
+  throw HandModelError(line);
+}
+
+// Collects urdfdom's error messages (it reports through console_bridge, not exceptions).
+class CaptureErrors : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_.empty()) first_ = text;
+  }
+  const std::string& first() const { return first_; }
+
+ private:
+  std::string first_;
+};
+
+Eigen::Isometry3d to_isometry(const urdf::Pose& p) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
+  X.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z)
+                   .normalized()
+                   .toRotationMatrix();
+  return X;
+}
+
+double positive_attribute(const TiXmlElement* e, const char* attr, const std::string& file,
+                          const std::string& where, bool allow_zero = false) {
+  double v = 0.0;
+  const int rc = e->QueryDoubleAttribute(attr, &v);
+  if (rc == TIXML_NO_ATTRIBUTE) fail(file, where, std::string("missing attribute ") + attr);
+  if (rc != TIXML_SUCCESS || !std::isfinite(v))
+    fail(file, where, std::string(attr) + " must be a number; got '" +
+                          (e->Attribute(attr) ? e->Attribute(attr) : "") + "'");
+  if (allow_zero ? v < 0.0 : v <= 0.0)
+    fail(file, where, std::string(attr) + (allow_zero ? " must be >= 0" : " must be > 0") +
+                          "; got " + std::to_string(v));
+  return v;
+}
+
+double number_attribute(const TiXmlElement* e, const char* attr, const std::string& file,
+                        const std::string& where) {
+  double v = 0.0;
+  const int rc = e->QueryDoubleAttribute(attr, &v);
+  if (rc == TIXML_NO_ATTRIBUTE) fail(file, where, std::string("missing attribute ") + attr);
+  if (rc != TIXML_SUCCESS || !std::isfinite(v))
+    fail(file, where, std::string(attr) + " must be a number; got '" +
+                          (e->Attribute(attr) ? e->Attribute(attr) : "") + "'");
+  return v;
+}
+
+}  // namespace
+
+int HandModel::link_index(const std::string& n) const {
+  for (std::size_t i = 0; i < links.size(); ++i)
+    if (links[i].name == n) return static_cast<int>(i);
+  return -1;
+}
+
+int HandModel::joint_index(const std::string& n) const {
+  for (std::size_t i = 0; i < joints.size(); ++i)
+    if (joints[i].name == n) return static_cast<int>(i);
+  return -1;
+}
+
+Eigen::Isometry3d HandModel::link_pose(int link, const std::vector<double>& q) const {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  for (int l = link; links[l].parent_joint >= 0;) {
+    const JointModel& j = joints[links[l].parent_joint];
+    Eigen::Isometry3d X_PC = j.X_PJ;
+    if (j.kind == JointModel::Kind::kRevolute)
+      X_PC = X_PC * Eigen::AngleAxisd(q[links[l].parent_joint], j.axis);
+    X = X_PC * X;
+    l = j.parent_link;
+  }
+  return X;
+}
+
+HandModel load_hand_model(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, "(file)", "cannot open for reading");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string xml = text.str();
+
+  // The XML itself first, for a message with a line number.
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error())
+    fail(path, "line " + std::to_string(doc.ErrorRow()), std::string("not valid XML: ") +
+                                                             doc.ErrorDesc());
+  const TiXmlElement* robot = doc.RootElement();
+  if (robot == nullptr || std::string(robot->Value()) != "robot")
+    fail(path, "(root)", "expected a <robot> element");
+
+  urdf::ModelInterfaceSharedPtr urdf;
+  CaptureErrors capture;
+  {
+    static std::mutex console_mutex;  // console_bridge's handler is global
+    std::lock_guard<std::mutex> lock(console_mutex);
+    console_bridge::useOutputHandler(&capture);
+    urdf = urdf::parseURDF(xml);
+    console_bridge::restorePreviousOutputHandler();
+  }
+  if (!urdf) fail(path, "<robot>", "urdfdom rejected it: " + capture.first());
+
+  HandModel m;
+  m.source = path;
+  m.name = urdf->getName();
+
+  // Links parents-first, from the root.
+  std::function<void(const urdf::LinkConstSharedPtr&, int)> add =
+      [&](const urdf::LinkConstSharedPtr& link, int parent_joint) {
+        LinkModel l;
+        l.name = link->name;
+        l.parent_joint = parent_joint;
+        const std::string where = "link '" + link->name + "'";
+        if (link->inertial) {
+          l.mass = link->inertial->mass;
+          if (!(l.mass > 0.0) || !std::isfinite(l.mass))
+            fail(path, where + " <inertial><mass>", "value must be > 0; got " +
+                                                         std::to_string(l.mass));
+          l.X_LI = to_isometry(link->inertial->origin);
+          const auto& I = *link->inertial;
+          l.inertia << I.ixx, I.ixy, I.ixz, I.ixy, I.iyy, I.iyz, I.ixz, I.iyz, I.izz;
+          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(l.inertia);
+          if (!l.inertia.allFinite() || eig.eigenvalues().minCoeff() <= 0.0)
+            fail(path, where + " <inertial><inertia>", "must be positive definite");
+        }
+        for (const auto& c : link->collision_array) {
+          CollisionShape s;
+          s.X_LS = to_isometry(c->origin);
+          if (!c->geometry) fail(path, where + " <collision>", "has no geometry");
+          switch (c->geometry->type) {
+            case urdf::Geometry::BOX: {
+              auto b = std::static_pointer_cast<urdf::Box>(c->geometry);
+              s.kind = CollisionShape::Kind::kBox;
+              s.size = Eigen::Vector3d(b->dim.x, b->dim.y, b->dim.z);
+              break;
+            }
+            case urdf::Geometry::CYLINDER: {
+              auto cy = std::static_pointer_cast<urdf::Cylinder>(c->geometry);
+              s.kind = CollisionShape::Kind::kCylinder;
+              s.size = Eigen::Vector3d(cy->radius, cy->radius, cy->length);
+              break;
+            }
+            case urdf::Geometry::SPHERE: {
+              auto sp = std::static_pointer_cast<urdf::Sphere>(c->geometry);
+              s.kind = CollisionShape::Kind::kSphere;
+              s.size = Eigen::Vector3d::Constant(sp->radius);
+              break;
+            }
+            default:
+              fail(path, where + " <collision>",
+                   "only box, cylinder and sphere collision shapes are supported");
+          }
+          if (!(s.size.minCoeff() > 0.0))
+            fail(path, where + " <collision>", "sizes must be > 0");
+          l.shapes.push_back(s);
+        }
+        const int index = static_cast<int>(m.links.size());
+        m.links.push_back(l);
+        for (const auto& joint : link->child_joints) {
+          JointModel j;
+          j.name = joint->name;
+          j.parent_link = index;
+          j.X_PJ = to_isometry(joint->parent_to_joint_origin_transform);
+          const std::string jwhere = "joint '" + joint->name + "'";
+          if (joint->type == urdf::Joint::FIXED) {
+            j.kind = JointModel::Kind::kFixed;
+          } else if (joint->type == urdf::Joint::REVOLUTE) {
+            j.kind = JointModel::Kind::kRevolute;
+            j.axis = Eigen::Vector3d(joint->axis.x, joint->axis.y, joint->axis.z);
+            if (!(j.axis.norm() > 0.0)) fail(path, jwhere + " <axis>", "must not be zero");
+            j.axis.normalize();
+            if (!joint->limits) fail(path, jwhere + " <limit>", "missing");
+            j.lower = joint->limits->lower;
+            j.upper = joint->limits->upper;
+            if (!(j.lower < j.upper))
+              fail(path, jwhere + " <limit>", "lower must be below upper");
+          } else {
+            fail(path, jwhere, "only fixed and revolute joints are supported");
+          }
+          const int jindex = static_cast<int>(m.joints.size());
+          m.joints.push_back(j);
+          const urdf::LinkConstSharedPtr child = urdf->getLink(joint->child_link_name);
+          m.joints[jindex].child_link = static_cast<int>(m.links.size());
+          add(child, jindex);
+        }
+      };
+  add(urdf->getRoot(), -1);
+  m.camera_link = m.link_index("camera");
+
+  // Tendons.
+  for (const TiXmlElement* t = robot->FirstChildElement("ijpf:tendon"); t != nullptr;
+       t = t->NextSiblingElement("ijpf:tendon")) {
+    Tendon tendon;
+    const char* name = t->Attribute("name");
+    const std::string where = std::string("<ijpf:tendon") + (name ? std::string(" name=\"") + name + "\"" : "") +
+                              "> (line " + std::to_string(t->Row()) + ")";
+    if (name == nullptr) fail(path, where, "missing attribute name");
+    tendon.name = name;
+    const char* actuator = t->Attribute("actuator");
+    if (actuator == nullptr) fail(path, where, "missing attribute actuator");
+    tendon.actuator = actuator;
+    tendon.spool_radius = positive_attribute(t, "spool_radius", path, where);
+    tendon.stiffness = positive_attribute(t, "stiffness", path, where);
+    tendon.slack_angle = number_attribute(t, "slack_angle", path, where);
+    for (const TiXmlElement* p = t->FirstChildElement("ijpf:pulley"); p != nullptr;
+         p = p->NextSiblingElement("ijpf:pulley")) {
+      const std::string pwhere = where + " <ijpf:pulley> (line " + std::to_string(p->Row()) + ")";
+      const char* joint = p->Attribute("joint");
+      if (joint == nullptr) fail(path, pwhere, "missing attribute joint");
+      Pulley pulley;
+      pulley.joint = m.joint_index(joint);
+      if (pulley.joint < 0)
+        fail(path, pwhere, std::string("unknown joint '") + joint + "'");
+      if (m.joints[pulley.joint].kind != JointModel::Kind::kRevolute)
+        fail(path, pwhere, std::string("joint '") + joint + "' is not revolute");
+      pulley.moment_arm = positive_attribute(p, "moment_arm", path, pwhere);
+      pulley.spring_stiffness = positive_attribute(p, "spring_stiffness", path, pwhere);
+      pulley.rest_angle = number_attribute(p, "rest_angle", path, pwhere);
+      pulley.damping = positive_attribute(p, "damping", path, pwhere, true);
+      tendon.pulleys.push_back(pulley);
+    }
+    if (tendon.pulleys.empty()) fail(path, where, "needs at least one <ijpf:pulley>");
+    m.tendons.push_back(tendon);
+  }
+  if (m.tendons.empty())
+    fail(path, "<robot>",
+         "no <ijpf:tendon> elements: the hand needs tendon data (docs/hand-description.md)");
+
+  // Abduction.
+  if (const TiXmlElement* a = robot->FirstChildElement("ijpf:abduction")) {
+    const std::string where = "<ijpf:abduction> (line " + std::to_string(a->Row()) + ")";
+    const char* actuator = a->Attribute("actuator");
+    const char* joint = a->Attribute("joint");
+    if (actuator == nullptr || joint == nullptr)
+      fail(path, where, "needs attributes actuator and joint");
+    m.abduction_actuator = actuator;
+    const int j = m.joint_index(joint);
+    if (j < 0) fail(path, where, std::string("unknown joint '") + joint + "'");
+    m.abduction_joints.push_back(j);
+    for (const auto& [jname, jptr] : urdf->joints_)
+      if (jptr->mimic && jptr->mimic->joint_name == joint) m.abduction_joints.push_back(m.joint_index(jname));
+    m.abduction_hold = number_attribute(a, "hold_angle", path, where);
+  }
+  return m;
+}
+
+}  // namespace ijpf::sim

@@ -1,0 +1,268 @@
+#include "ijpf/sim/hand_world.h"
+
+#include <BulletCollision/CollisionShapes/btBoxShape.h>
+#include <BulletCollision/CollisionShapes/btCompoundShape.h>
+#include <BulletCollision/CollisionShapes/btCylinderShape.h>
+#include <BulletCollision/CollisionShapes/btSphereShape.h>
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+static_assert(sizeof(btScalar) == sizeof(double), "ijpf needs the float64 build of Bullet");
+
+namespace ijpf::sim {
+namespace {
+
+btVector3 bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+btQuaternion bt_rotation(const Eigen::Matrix3d& R) {
+  const Eigen::Quaterniond q(R);
+  return btQuaternion(q.x(), q.y(), q.z(), q.w());
+}
+btTransform bt_pose(const Eigen::Isometry3d& X) {
+  return btTransform(bt_rotation(X.linear()), bt(Eigen::Vector3d(X.translation())));
+}
+Eigen::Isometry3d eig(const btTransform& t) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  const btQuaternion q = t.getRotation();
+  X.linear() = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).toRotationMatrix();
+  X.translation() = Eigen::Vector3d(t.getOrigin().x(), t.getOrigin().y(), t.getOrigin().z());
+  return X;
+}
+
+// Collision groups: the hand's links touch objects, not each other or the palm.
+constexpr int kHandGroup = 1;
+constexpr int kObjectGroup = 2;
+
+}  // namespace
+
+struct HandWorld::Impl {
+  // Bullet objects, destroyed in reverse order of creation.
+  std::unique_ptr<btDefaultCollisionConfiguration> config;
+  std::unique_ptr<btCollisionDispatcher> dispatcher;
+  std::unique_ptr<btDbvtBroadphase> broadphase;
+  std::unique_ptr<btMultiBodyConstraintSolver> solver;
+  std::unique_ptr<btMultiBodyDynamicsWorld> world;
+  std::unique_ptr<btMultiBody> body;
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
+  std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits;
+
+  std::vector<int> bullet_link;          // model link -> multibody link (-1 base, -2 none)
+  std::vector<int> joint_link;           // model joint -> multibody link of its child (-1: none)
+  std::vector<Eigen::Isometry3d> X_LB;   // model link -> Bullet (principal inertial) frame
+  std::vector<double> spool, forced, tension;
+  double dt = 1e-3, t = 0.0;
+
+  ~Impl() {
+    if (world) {
+      for (auto& l : limits) world->removeMultiBodyConstraint(l.get());
+      for (auto& c : colliders) world->removeCollisionObject(c.get());
+      if (body) world->removeMultiBody(body.get());
+    }
+  }
+};
+
+HandWorld::HandWorld(const HandModel& model, const WorldSettings& s)
+    : model_(model), impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  if (!(s.time_step > 0.0)) throw std::invalid_argument("time_step must be > 0");
+  m.dt = s.time_step;
+  m.config = std::make_unique<btDefaultCollisionConfiguration>();
+  m.dispatcher = std::make_unique<btCollisionDispatcher>(m.config.get());
+  m.broadphase = std::make_unique<btDbvtBroadphase>();
+  m.solver = std::make_unique<btMultiBodyConstraintSolver>();
+  m.world = std::make_unique<btMultiBodyDynamicsWorld>(m.dispatcher.get(), m.broadphase.get(),
+                                                       m.solver.get(), m.config.get());
+  m.world->setGravity(bt(s.gravity_P));
+  m.world->getSolverInfo().m_numIterations = s.solver_iterations;
+
+  const int nl = static_cast<int>(model.links.size());
+  m.bullet_link.assign(nl, -2);
+  m.joint_link.assign(model.joints.size(), -1);
+  m.X_LB.assign(nl, Eigen::Isometry3d::Identity());
+  // Principal axes of each link's inertia: Bullet wants a diagonal inertia in the link frame.
+  std::vector<Eigen::Vector3d> principal(nl, Eigen::Vector3d::Zero());
+  for (int l = 0; l < nl; ++l) {
+    const LinkModel& link = model.links[l];
+    if (link.mass <= 0.0) continue;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig3(link.inertia);
+    Eigen::Matrix3d V = eig3.eigenvectors();
+    if (V.determinant() < 0) V.col(2) = -V.col(2);
+    principal[l] = eig3.eigenvalues();
+    m.X_LB[l] = link.X_LI;
+    m.X_LB[l].linear() = link.X_LI.linear() * V;
+  }
+  // Multibody links: every model link with mass except the root; frame-only links (no mass,
+  // like the camera) must be leaves and stay out of the dynamics.
+  int count = 0;
+  for (int l = 1; l < nl; ++l)
+    if (model.links[l].mass > 0.0) m.bullet_link[l] = count++;
+    else if (!model.links[l].shapes.empty())
+      throw std::invalid_argument(model.source + ": link '" + model.links[l].name +
+                                  "' has collision shapes but no mass");
+  if (model.links[0].mass <= 0.0)
+    throw std::invalid_argument(model.source + ": root link '" + model.links[0].name + "' needs a mass");
+  m.bullet_link[0] = -1;
+
+  const LinkModel& root = model.links[0];
+  m.body = std::make_unique<btMultiBody>(count, root.mass, bt(principal[0]), true, false);
+  m.body->setBaseWorldTransform(bt_pose(m.X_LB[0]));
+  m.body->setLinearDamping(0.0);  // joint damping comes from the tendon model only
+  m.body->setAngularDamping(0.0);
+  m.body->setHasSelfCollision(false);
+
+  for (int l = 1; l < nl; ++l) {
+    const int bl = m.bullet_link[l];
+    if (bl < 0) continue;
+    const LinkModel& link = model.links[l];
+    const JointModel& j = model.joints[link.parent_joint];
+    const int parent_bl = m.bullet_link[j.parent_link];
+    if (parent_bl == -2)
+      throw std::invalid_argument(model.source + ": link '" + link.name + "' hangs from a massless link");
+    const Eigen::Isometry3d& X_PB = m.X_LB[j.parent_link];  // parent's Bullet frame in parent link frame
+    const Eigen::Isometry3d& X_CB = m.X_LB[l];              // child's Bullet frame in child link frame
+    bool held = false;
+    for (int a : model.abduction_joints) held = held || a == link.parent_joint;
+    Eigen::Isometry3d X_PJ = j.X_PJ;
+    if (held) X_PJ = X_PJ * Eigen::AngleAxisd(model.abduction_hold, j.axis);
+    // Rotation parent Bullet frame -> child Bullet frame at q = 0, and Bullet's offsets.
+    const Eigen::Matrix3d R_BP_BC = X_PB.linear().transpose() * X_PJ.linear() * X_CB.linear();
+    const btQuaternion rot_parent_to_this = bt_rotation(R_BP_BC.transpose());
+    const Eigen::Vector3d parent_com_to_pivot =
+        X_PB.linear().transpose() * (X_PJ.translation() - X_PB.translation());
+    const Eigen::Vector3d pivot_to_com = X_CB.linear().transpose() * X_CB.translation();
+    if (j.kind == JointModel::Kind::kRevolute && !held) {
+      const Eigen::Vector3d axis = X_CB.linear().transpose() * j.axis;
+      m.body->setupRevolute(bl, link.mass, bt(principal[l]), parent_bl, rot_parent_to_this,
+                            bt(axis), bt(parent_com_to_pivot), bt(pivot_to_com), true);
+      m.joint_link[link.parent_joint] = bl;
+    } else {
+      m.body->setupFixed(bl, link.mass, bt(principal[l]), parent_bl, rot_parent_to_this,
+                         bt(parent_com_to_pivot), bt(pivot_to_com), true);
+    }
+  }
+  m.body->finalizeMultiDof();
+  m.world->addMultiBody(m.body.get());
+
+  // Collision shapes, in each link's Bullet frame. Margins of 1 mm for centimetre objects and
+  // sub-millimetre motion (twin-notes.md).
+  for (int l = 0; l < nl; ++l) {
+    const LinkModel& link = model.links[l];
+    if (link.shapes.empty() || m.bullet_link[l] == -2) continue;
+    auto compound = std::make_unique<btCompoundShape>();
+    for (const CollisionShape& cs : link.shapes) {
+      std::unique_ptr<btCollisionShape> shape;
+      switch (cs.kind) {
+        case CollisionShape::Kind::kBox: shape = std::make_unique<btBoxShape>(bt(Eigen::Vector3d(cs.size / 2))); break;
+        case CollisionShape::Kind::kCylinder:
+          shape = std::make_unique<btCylinderShapeZ>(btVector3(cs.size.x(), cs.size.y(), cs.size.z() / 2));
+          break;
+        case CollisionShape::Kind::kSphere: shape = std::make_unique<btSphereShape>(cs.size.x()); break;
+      }
+      shape->setMargin(0.001);
+      compound->addChildShape(bt_pose(m.X_LB[l].inverse() * cs.X_LS), shape.get());
+      m.shapes.push_back(std::move(shape));
+    }
+    auto col = std::make_unique<btMultiBodyLinkCollider>(m.body.get(), m.bullet_link[l]);
+    col->setCollisionShape(compound.get());
+    m.shapes.push_back(std::move(compound));
+    m.world->addCollisionObject(col.get(), kHandGroup, kObjectGroup);
+    if (m.bullet_link[l] == -1) m.body->setBaseCollider(col.get());
+    else m.body->getLink(m.bullet_link[l]).m_collider = col.get();
+    m.colliders.push_back(std::move(col));
+  }
+  // Joint limits as limit constraints.
+  for (std::size_t j = 0; j < model.joints.size(); ++j) {
+    if (m.joint_link[j] < 0) continue;
+    auto lim = std::make_unique<btMultiBodyJointLimitConstraint>(
+        m.body.get(), m.joint_link[j], model.joints[j].lower, model.joints[j].upper);
+    m.world->addMultiBodyConstraint(lim.get());
+    m.limits.push_back(std::move(lim));
+  }
+  for (const Tendon& t : model.tendons)
+    for (const Pulley& p : t.pulleys)
+      if (m.joint_link[p.joint] < 0)
+        throw std::invalid_argument(model.source + ": tendon '" + t.name + "' pulls joint '" +
+                                    model.joints[p.joint].name + "', which is held fixed");
+  m.spool.assign(model.tendons.size(), 0.0);
+  m.forced.assign(model.tendons.size(), std::numeric_limits<double>::quiet_NaN());
+  m.tension.assign(model.tendons.size(), 0.0);
+  btAlignedObjectArray<btQuaternion> scratch_q;
+  btAlignedObjectArray<btVector3> scratch_m;
+  m.body->forwardKinematics(scratch_q, scratch_m);
+  m.body->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+}
+
+HandWorld::~HandWorld() = default;
+
+void HandWorld::set_spool_angle(int tendon, double theta) { impl_->spool.at(tendon) = theta; }
+void HandWorld::set_tendon_tension(int tendon, double tension) {
+  impl_->forced.at(tendon) = tension;
+}
+
+void HandWorld::step(int steps) {
+  Impl& m = *impl_;
+  for (int s = 0; s < steps; ++s) {
+    // Tendon and spring torques; Bullet clears joint torques after each internal step, so they
+    // are applied before every one (one internal step per call).
+    for (std::size_t t = 0; t < model_.tendons.size(); ++t) {
+      const Tendon& tendon = model_.tendons[t];
+      double T = m.forced[t];
+      if (std::isnan(T)) {
+        double excursion = tendon.spool_radius * (m.spool[t] - tendon.slack_angle);
+        for (const Pulley& p : tendon.pulleys)
+          excursion -= p.moment_arm * m.body->getJointPos(m.joint_link[p.joint]);
+        T = tendon.stiffness * std::max(0.0, excursion);  // a slack tendon pushes nothing
+      }
+      m.tension[t] = T;
+      for (const Pulley& p : tendon.pulleys) {
+        const int bl = m.joint_link[p.joint];
+        const double q = m.body->getJointPos(bl), dq = m.body->getJointVel(bl);
+        m.body->addJointTorque(bl, p.moment_arm * T - p.spring_stiffness * (q - p.rest_angle) -
+                                       p.damping * dq);
+      }
+    }
+    m.world->stepSimulation(m.dt, 0, m.dt);
+    m.t += m.dt;
+  }
+}
+
+double HandWorld::time() const { return impl_->t; }
+
+double HandWorld::joint_angle(int joint) const {
+  const int bl = impl_->joint_link.at(joint);
+  if (bl < 0) throw std::out_of_range("joint " + model_.joints.at(joint).name + " is not simulated");
+  return impl_->body->getJointPos(bl);
+}
+double HandWorld::joint_velocity(int joint) const {
+  const int bl = impl_->joint_link.at(joint);
+  if (bl < 0) throw std::out_of_range("joint " + model_.joints.at(joint).name + " is not simulated");
+  return impl_->body->getJointVel(bl);
+}
+double HandWorld::tendon_tension(int tendon) const { return impl_->tension.at(tendon); }
+
+Eigen::Isometry3d HandWorld::link_pose(int link) const {
+  const Impl& m = *impl_;
+  const int bl = m.bullet_link.at(link);
+  if (bl == -2) {
+    // A frame-only link: its parent's pose times the fixed joint.
+    const JointModel& j = model_.joints[model_.links[link].parent_joint];
+    return link_pose(j.parent_link) * j.X_PJ;
+  }
+  btTransform X_WB = m.body->getBaseWorldTransform();
+  if (bl >= 0) {
+    X_WB.setOrigin(m.body->localPosToWorld(bl, btVector3(0, 0, 0)));
+    X_WB.setBasis(m.body->localFrameToWorld(bl, btMatrix3x3::getIdentity()));
+  }
+  return eig(X_WB) * m.X_LB[link].inverse();
+}
+
+}  // namespace ijpf::sim

@@ -1,0 +1,96 @@
+// Static physics of the twin (issue 3, acceptance 1): a finger in free air under a known tendon
+// tension settles where torque balance puts it, r_i T = k_i (q_i - q_i0), and with no tension at
+// the spring rest angles. Expected values come from the URDF's parameters, not the simulation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ijpf/sim/hand_model.h"
+#include "ijpf/sim/hand_world.h"
+
+namespace ijpf::sim {
+namespace {
+
+const std::string kUrdf = IJPF_SOURCE_DIR "/urdf/model_o.urdf";
+
+// Gravity off: in free air and without gravity, springs and the tendon are the only torques.
+TEST(FingerStatics, SettlesAtTheTorqueBalanceOfEveryJoint) {
+  const HandModel model = load_hand_model(kUrdf);
+  for (std::size_t t = 0; t < model.tendons.size(); ++t) {
+    SCOPED_TRACE(model.tendons[t].name);
+    HandWorld world(model, WorldSettings{});
+    const double tension = 0.5;  // N
+    world.set_tendon_tension(static_cast<int>(t), tension);
+    for (std::size_t o = 0; o < model.tendons.size(); ++o)
+      if (o != t) world.set_tendon_tension(static_cast<int>(o), 0.0);
+    world.step(20000);  // 20 s: the slowest mode (proximal spring, damping ratio about 0.25) has died out
+    for (const Pulley& p : model.tendons[t].pulleys) {
+      const double expected = p.rest_angle + p.moment_arm * tension / p.spring_stiffness;
+      EXPECT_NEAR(world.joint_angle(p.joint), expected, 0.01 * std::abs(expected))
+          << model.joints[p.joint].name;
+      EXPECT_LT(std::abs(world.joint_velocity(p.joint)), 1e-4);
+    }
+    // The other fingers, without tension, stay at their rest angles.
+    for (std::size_t o = 0; o < model.tendons.size(); ++o) {
+      if (o == t) continue;
+      for (const Pulley& p : model.tendons[o].pulleys) {
+        EXPECT_NEAR(world.joint_angle(p.joint), p.rest_angle, 1e-9) << model.joints[p.joint].name;
+      }
+    }
+  }
+}
+
+// No tension: each joint returns to its spring rest angle (set away from 0 here, so the finger
+// has to move there from the straight pose it starts in).
+TEST(FingerStatics, WithoutTensionJointsRestAtTheirSpringRestAngles) {
+  HandModel model = load_hand_model(kUrdf);
+  model.tendons[1].pulleys[0].rest_angle = 0.2;
+  model.tendons[1].pulleys[1].rest_angle = 0.1;
+  HandWorld world(model, WorldSettings{});
+  world.step(20000);
+  EXPECT_EQ(world.tendon_tension(1), 0.0);  // spool at 0, joints curled: the tendon is slack
+  EXPECT_NEAR(world.joint_angle(model.tendons[1].pulleys[0].joint), 0.2, 0.002);
+  EXPECT_NEAR(world.joint_angle(model.tendons[1].pulleys[1].joint), 0.1, 0.001);
+}
+
+// The spool drive: with the spool wound by theta, tension and angles solve together
+// T = k_t (r_s theta - sum r_i q_i) and q_i = r_i T / k_i, so
+// T = k_t r_s theta / (1 + k_t sum r_i^2 / k_i).
+TEST(FingerStatics, SpoolDriveMatchesTheTendonEquation) {
+  const HandModel model = load_hand_model(kUrdf);
+  HandWorld world(model, WorldSettings{});
+  const Tendon& tendon = model.tendons[0];
+  const double theta = 0.01;  // rad of spool
+  world.set_spool_angle(0, theta);
+  world.step(8000);
+  double compliance = 0.0;
+  for (const Pulley& p : tendon.pulleys) compliance += p.moment_arm * p.moment_arm / p.spring_stiffness;
+  const double T = tendon.stiffness * tendon.spool_radius * theta / (1 + tendon.stiffness * compliance);
+  EXPECT_NEAR(world.tendon_tension(0), T, 0.01 * T);
+  for (const Pulley& p : tendon.pulleys)
+    EXPECT_NEAR(world.joint_angle(p.joint), p.moment_arm * T / p.spring_stiffness,
+                0.01 * p.moment_arm * T / p.spring_stiffness);
+}
+
+// Forward kinematics of the Bullet multibody agree with the URDF's own chain.
+TEST(FingerStatics, BulletLinkPosesMatchTheUrdfChain) {
+  const HandModel model = load_hand_model(kUrdf);
+  HandWorld world(model, WorldSettings{});
+  world.set_tendon_tension(1, 0.3);
+  world.set_tendon_tension(0, 0.0);
+  world.set_tendon_tension(2, 0.0);
+  world.step(500);
+  std::vector<double> q(model.joints.size(), 0.0);
+  for (int a : model.abduction_joints) q[a] = model.abduction_hold;
+  for (const Tendon& t : model.tendons)
+    for (const Pulley& p : t.pulleys) q[p.joint] = world.joint_angle(p.joint);
+  for (std::size_t l = 0; l < model.links.size(); ++l) {
+    const Eigen::Isometry3d a = world.link_pose(static_cast<int>(l));
+    const Eigen::Isometry3d b = model.link_pose(static_cast<int>(l), q);
+    EXPECT_LT((a.translation() - b.translation()).norm(), 1e-9) << model.links[l].name;
+    EXPECT_LT((a.linear() - b.linear()).norm(), 1e-9) << model.links[l].name;
+  }
+}
+
+}  // namespace
+}  // namespace ijpf::sim
