@@ -12,6 +12,7 @@
 #include <btBulletDynamicsCommon.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -58,8 +59,11 @@ struct HandWorld::Impl {
   std::vector<int> bullet_link;          // model link -> multibody link (-1 base, -2 none)
   std::vector<int> joint_link;           // model joint -> multibody link of its child (-1: none)
   std::vector<Eigen::Isometry3d> X_LB;   // model link -> Bullet (principal inertial) frame
-  std::vector<double> spool, forced, tension;
+  std::vector<double> spool, goal, forced, tension;
+  ServoSettings servo;
   double dt = 1e-3, t = 0.0;
+
+  double count() const { return 2.0 * M_PI / servo.counts_per_rev; }
 
   ~Impl() {
     if (world) {
@@ -75,6 +79,10 @@ HandWorld::HandWorld(const HandModel& model, const WorldSettings& s)
   Impl& m = *impl_;
   if (!(s.time_step > 0.0)) throw std::invalid_argument("time_step must be > 0");
   m.dt = s.time_step;
+  m.servo = s.servo;
+  if (!(s.servo.counts_per_rev > 0) || !(s.servo.profile_velocity > 0) ||
+      !(s.servo.torque_limit > 0))
+    throw std::invalid_argument("servo counts_per_rev, profile_velocity and torque_limit must be > 0");
   m.config = std::make_unique<btDefaultCollisionConfiguration>();
   m.dispatcher = std::make_unique<btCollisionDispatcher>(m.config.get());
   m.broadphase = std::make_unique<btDbvtBroadphase>();
@@ -193,6 +201,7 @@ HandWorld::HandWorld(const HandModel& model, const WorldSettings& s)
         throw std::invalid_argument(model.source + ": tendon '" + t.name + "' pulls joint '" +
                                     model.joints[p.joint].name + "', which is held fixed");
   m.spool.assign(model.tendons.size(), 0.0);
+  m.goal.assign(model.tendons.size(), 0.0);
   m.forced.assign(model.tendons.size(), std::numeric_limits<double>::quiet_NaN());
   m.tension.assign(model.tendons.size(), 0.0);
   btAlignedObjectArray<btQuaternion> scratch_q;
@@ -203,7 +212,14 @@ HandWorld::HandWorld(const HandModel& model, const WorldSettings& s)
 
 HandWorld::~HandWorld() = default;
 
-void HandWorld::set_spool_angle(int tendon, double theta) { impl_->spool.at(tendon) = theta; }
+void HandWorld::set_servo_goal(int tendon, double goal) {
+  // The servo takes goals in whole encoder counts.
+  impl_->goal.at(tendon) = std::round(goal / impl_->count()) * impl_->count();
+}
+double HandWorld::servo_angle(int tendon) const { return impl_->spool.at(tendon); }
+double HandWorld::servo_present(int tendon) const {
+  return std::round(impl_->spool.at(tendon) / impl_->count()) * impl_->count();
+}
 void HandWorld::set_tendon_tension(int tendon, double tension) {
   impl_->forced.at(tendon) = tension;
 }
@@ -217,9 +233,20 @@ void HandWorld::step(int steps) {
       const Tendon& tendon = model_.tendons[t];
       double T = m.forced[t];
       if (std::isnan(T)) {
-        double excursion = tendon.spool_radius * (m.spool[t] - tendon.slack_angle);
+        // The servo: toward the goal at most at the profile velocity, but not past the angle
+        // where the tendon's load reaches the torque limit.
+        double joints = 0.0;
         for (const Pulley& p : tendon.pulleys)
-          excursion -= p.moment_arm * m.body->getJointPos(m.joint_link[p.joint]);
+          joints += p.moment_arm * m.body->getJointPos(m.joint_link[p.joint]);
+        const double step = m.servo.profile_velocity * m.dt;
+        double theta = m.spool[t] + std::clamp(m.goal[t] - m.spool[t], -step, step);
+        const double theta_limit =
+            tendon.slack_angle +
+            (m.servo.torque_limit / (tendon.spool_radius * tendon.stiffness) + joints) /
+                tendon.spool_radius;
+        theta = std::min(theta, theta_limit);
+        m.spool[t] = theta;
+        const double excursion = tendon.spool_radius * (theta - tendon.slack_angle) - joints;
         T = tendon.stiffness * std::max(0.0, excursion);  // a slack tendon pushes nothing
       }
       m.tension[t] = T;

@@ -60,16 +60,55 @@ TEST(FingerStatics, SpoolDriveMatchesTheTendonEquation) {
   const HandModel model = load_hand_model(kUrdf);
   HandWorld world(model, WorldSettings{});
   const Tendon& tendon = model.tendons[0];
-  const double theta = 0.01;  // rad of spool
-  world.set_spool_angle(0, theta);
+  const double theta = 0.01;  // rad of spool (a goal of 6.5 counts; the servo takes 7)
+  world.set_servo_goal(0, theta);
   world.step(8000);
+  EXPECT_DOUBLE_EQ(world.servo_angle(0), 7 * 2 * M_PI / 4096);
   double compliance = 0.0;
   for (const Pulley& p : tendon.pulleys) compliance += p.moment_arm * p.moment_arm / p.spring_stiffness;
-  const double T = tendon.stiffness * tendon.spool_radius * theta / (1 + tendon.stiffness * compliance);
+  const double T = tendon.stiffness * tendon.spool_radius * world.servo_angle(0) /
+                   (1 + tendon.stiffness * compliance);
   EXPECT_NEAR(world.tendon_tension(0), T, 0.01 * T);
   for (const Pulley& p : tendon.pulleys)
     EXPECT_NEAR(world.joint_angle(p.joint), p.moment_arm * T / p.spring_stiffness,
                 0.01 * p.moment_arm * T / p.spring_stiffness);
+}
+
+// The servo moves at its profile velocity and takes goals in whole encoder counts.
+TEST(Servo, MovesAtTheProfileVelocityToAQuantizedGoal) {
+  const HandModel model = load_hand_model(kUrdf);
+  WorldSettings s;
+  s.servo.profile_velocity = 2.0;
+  HandWorld world(model, s);
+  const double count = 2 * M_PI / 4096;
+  world.set_servo_goal(0, 0.3);
+  world.step(100);  // 0.1 s at 2 rad/s
+  EXPECT_NEAR(world.servo_angle(0), 0.2, 1e-12);
+  world.step(100);
+  EXPECT_NEAR(world.servo_angle(0), std::round(0.3 / count) * count, 1e-12);
+  EXPECT_NEAR(world.servo_present(0) / count, std::round(0.3 / count), 1e-9);
+  world.set_servo_goal(0, 0.3 + 0.4 * count);  // under half a count more: no move
+  world.step(10);
+  EXPECT_NEAR(world.servo_angle(0), std::round(0.3 / count) * count, 1e-12);
+}
+
+// With a goal far past what the torque limit allows, the spool stops where the load is the
+// limit: tension = torque_limit / spool_radius, and the free finger sits at that tension's
+// torque balance.
+TEST(Servo, YieldsAtTheTorqueLimit) {
+  const HandModel model = load_hand_model(kUrdf);
+  WorldSettings s;
+  s.servo.torque_limit = 0.01;  // N m: 0.95 N of tension
+  HandWorld world(model, s);
+  world.set_servo_goal(1, 5.0);
+  world.step(20000);
+  const Tendon& tendon = model.tendons[1];
+  const double T = s.servo.torque_limit / tendon.spool_radius;
+  EXPECT_NEAR(world.tendon_tension(1), T, 0.01 * T);
+  for (const Pulley& p : tendon.pulleys)
+    EXPECT_NEAR(world.joint_angle(p.joint), p.moment_arm * T / p.spring_stiffness,
+                0.01 * p.moment_arm * T / p.spring_stiffness);
+  EXPECT_LT(world.servo_angle(1), 1.0);  // far from the goal of 5 rad
 }
 
 // Forward kinematics of the Bullet multibody agree with the URDF's own chain.

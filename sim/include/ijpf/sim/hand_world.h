@@ -10,10 +10,23 @@
 
 namespace ijpf::sim {
 
+// A position-controlled servo winding a tendon spool, as an XM430 in current-based position mode:
+// the goal is quantized to encoder counts, the shaft moves toward it at most at the profile
+// velocity, and it yields where the tendon's load would exceed the torque (current) limit, so
+// the spool angle is min(kinematic target, angle at which r_spool T = torque_limit).
+struct ServoSettings {
+  double counts_per_rev = 4096;      // XM430 12-bit encoder
+  double profile_velocity = 4.8;     // rad/s; 46 rpm, the XM430-W350's no-load speed at 12 V
+  // N m. openhand_node's max_torque 0.4 -> 0.4 x 648 units x 2.69 mA = 0.70 A of 2.3 A stall
+  // current at 4.1 N m: about 1.25 N m [EST].
+  double torque_limit = 1.25;
+};
+
 struct WorldSettings {
   double time_step = 1e-3;  // s; one internal Bullet step per step() (twin-notes.md)
   int solver_iterations = 50;
   Eigen::Vector3d gravity_P = Eigen::Vector3d::Zero();  // m/s^2 in the palm frame
+  ServoSettings servo;
 };
 
 class HandWorld {
@@ -26,11 +39,13 @@ class HandWorld {
 
   const HandModel& model() const { return model_; }
 
-  // Tendon drive: the spool angle (rad) winds the tendon (tension from the excursion), or a
-  // tension forced directly (N, >= 0; a weight hung on the tendon, for statics). A NaN tension
-  // returns the tendon to its spool.
-  void set_spool_angle(int tendon, double theta);
+  // Tendon drive: the goal (rad) of the servo that winds the tendon's spool, or a tension forced
+  // directly (N, >= 0; a weight hung on the tendon, for statics). A NaN tension returns the
+  // tendon to its servo.
+  void set_servo_goal(int tendon, double goal);
   void set_tendon_tension(int tendon, double tension);
+  double servo_angle(int tendon) const;    // rad, the shaft (continuous)
+  double servo_present(int tendon) const;  // rad, as the encoder reports it (whole counts)
 
   void step(int steps = 1);
   double time() const;
