@@ -44,20 +44,6 @@ Eigen::Isometry3d to_isometry(const urdf::Pose& p) {
   return X;
 }
 
-double positive_attribute(const TiXmlElement* e, const char* attr, const std::string& file,
-                          const std::string& where, bool allow_zero = false) {
-  double v = 0.0;
-  const int rc = e->QueryDoubleAttribute(attr, &v);
-  if (rc == TIXML_NO_ATTRIBUTE) fail(file, where, std::string("missing attribute ") + attr);
-  if (rc != TIXML_SUCCESS || !std::isfinite(v))
-    fail(file, where, std::string(attr) + " must be a number; got '" +
-                          (e->Attribute(attr) ? e->Attribute(attr) : "") + "'");
-  if (allow_zero ? v < 0.0 : v <= 0.0)
-    fail(file, where, std::string(attr) + (allow_zero ? " must be >= 0" : " must be > 0") +
-                          "; got " + std::to_string(v));
-  return v;
-}
-
 double number_attribute(const TiXmlElement* e, const char* attr, const std::string& file,
                         const std::string& where) {
   double v = 0.0;
@@ -66,6 +52,15 @@ double number_attribute(const TiXmlElement* e, const char* attr, const std::stri
   if (rc != TIXML_SUCCESS || !std::isfinite(v))
     fail(file, where, std::string(attr) + " must be a number; got '" +
                           (e->Attribute(attr) ? e->Attribute(attr) : "") + "'");
+  return v;
+}
+
+double positive_attribute(const TiXmlElement* e, const char* attr, const std::string& file,
+                          const std::string& where, bool allow_zero = false) {
+  const double v = number_attribute(e, attr, file, where);
+  if (allow_zero ? v < 0.0 : v <= 0.0)
+    fail(file, where, std::string(attr) + (allow_zero ? " must be >= 0" : " must be > 0") +
+                          "; got " + std::to_string(v));
   return v;
 }
 
