@@ -19,7 +19,10 @@ include(cmake/Dependencies.cmake)
 
 # Warnings and sanitizers for the project's own targets (not for imported ones).
 add_library(ijpf_options INTERFACE)
-target_compile_options(ijpf_options INTERFACE -Wall -Wextra $<$<BOOL:${IJPF_WERROR}>:-Werror>)
+target_compile_options(ijpf_options INTERFACE -Wall -Wextra $<$<BOOL:${IJPF_WERROR}>:-Werror>
+  # GCC 12 reports Eigen's fixed-size Transform storage as maybe-uninitialized at -O2 and
+  # above (a known false positive: the unused last row of an Isometry3d).
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 if(IJPF_SANITIZE)
   target_compile_options(ijpf_options INTERFACE -fsanitize=address,undefined
                                                 -fno-omit-frame-pointer -fno-sanitize-recover=all)

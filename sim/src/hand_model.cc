@@ -1,4 +1,5 @@
 #include "ijpf/sim/hand_model.h"
+#include "ijpf/sim/object_model.h"
 
 #include <console_bridge/console.h>
 #include <tinyxml.h>
@@ -64,6 +65,87 @@ double positive_attribute(const TiXmlElement* e, const char* attr, const std::st
   return v;
 }
 
+// One URDF link: inertia (mass > 0, positive definite) and collision shapes.
+LinkModel parse_link(const urdf::Link& link, const std::string& path) {
+  LinkModel l;
+  l.name = link.name;
+  const std::string where = "link '" + link.name + "'";
+  if (link.inertial) {
+    l.mass = link.inertial->mass;
+    if (!(l.mass > 0.0) || !std::isfinite(l.mass))
+      fail(path, where + " <inertial><mass>", "value must be > 0; got " +
+                                                   std::to_string(l.mass));
+    l.X_LI = to_isometry(link.inertial->origin);
+    const auto& I = *link.inertial;
+    l.inertia << I.ixx, I.ixy, I.ixz, I.ixy, I.iyy, I.iyz, I.ixz, I.iyz, I.izz;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(l.inertia);
+    if (!l.inertia.allFinite() || eig.eigenvalues().minCoeff() <= 0.0)
+      fail(path, where + " <inertial><inertia>", "must be positive definite");
+  }
+  for (const auto& c : link.collision_array) {
+    CollisionShape s;
+    s.X_LS = to_isometry(c->origin);
+    if (!c->geometry) fail(path, where + " <collision>", "has no geometry");
+    switch (c->geometry->type) {
+      case urdf::Geometry::BOX: {
+        auto b = std::static_pointer_cast<urdf::Box>(c->geometry);
+        s.kind = CollisionShape::Kind::kBox;
+        s.size = Eigen::Vector3d(b->dim.x, b->dim.y, b->dim.z);
+        break;
+      }
+      case urdf::Geometry::CYLINDER: {
+        auto cy = std::static_pointer_cast<urdf::Cylinder>(c->geometry);
+        s.kind = CollisionShape::Kind::kCylinder;
+        s.size = Eigen::Vector3d(cy->radius, cy->radius, cy->length);
+        break;
+      }
+      case urdf::Geometry::SPHERE: {
+        auto sp = std::static_pointer_cast<urdf::Sphere>(c->geometry);
+        s.kind = CollisionShape::Kind::kSphere;
+        s.size = Eigen::Vector3d::Constant(sp->radius);
+        break;
+      }
+      default:
+        fail(path, where + " <collision>",
+             "only box, cylinder and sphere collision shapes are supported");
+    }
+    if (!(s.size.minCoeff() > 0.0))
+      fail(path, where + " <collision>", "sizes must be > 0");
+    l.shapes.push_back(s);
+  }
+  return l;
+}
+
+// The file read twice: TinyXML first (a syntax error with its line; the extension elements),
+// then urdfdom, whose error messages are captured into one line.
+struct ParsedUrdf {
+  TiXmlDocument doc;
+  urdf::ModelInterfaceSharedPtr urdf;
+};
+void parse_urdf_file(const std::string& path, ParsedUrdf* out) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, "(file)", "cannot open for reading");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string xml = text.str();
+  out->doc.Parse(xml.c_str());
+  if (out->doc.Error())
+    fail(path, "line " + std::to_string(out->doc.ErrorRow()),
+         std::string("not valid XML: ") + out->doc.ErrorDesc());
+  const TiXmlElement* robot = out->doc.RootElement();
+  if (robot == nullptr || std::string(robot->Value()) != "robot")
+    fail(path, "(root)", "expected a <robot> element");
+  CaptureErrors capture;
+  {
+    static std::mutex console_mutex;  // console_bridge's handler is global
+    std::lock_guard<std::mutex> lock(console_mutex);
+    console_bridge::useOutputHandler(&capture);
+    out->urdf = urdf::parseURDF(xml);
+    console_bridge::restorePreviousOutputHandler();
+  }
+  if (!out->urdf) fail(path, "<robot>", "urdfdom rejected it: " + capture.first());
+}
+
 }  // namespace
 
 int HandModel::link_index(const std::string& n) const {
@@ -92,32 +174,10 @@ Eigen::Isometry3d HandModel::link_pose(int link, const std::vector<double>& q) c
 }
 
 HandModel load_hand_model(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, "(file)", "cannot open for reading");
-  std::ostringstream text;
-  text << in.rdbuf();
-  const std::string xml = text.str();
-
-  // The XML itself first, for a message with a line number.
-  TiXmlDocument doc;
-  doc.Parse(xml.c_str());
-  if (doc.Error())
-    fail(path, "line " + std::to_string(doc.ErrorRow()), std::string("not valid XML: ") +
-                                                             doc.ErrorDesc());
-  const TiXmlElement* robot = doc.RootElement();
-  if (robot == nullptr || std::string(robot->Value()) != "robot")
-    fail(path, "(root)", "expected a <robot> element");
-
-  urdf::ModelInterfaceSharedPtr urdf;
-  CaptureErrors capture;
-  {
-    static std::mutex console_mutex;  // console_bridge's handler is global
-    std::lock_guard<std::mutex> lock(console_mutex);
-    console_bridge::useOutputHandler(&capture);
-    urdf = urdf::parseURDF(xml);
-    console_bridge::restorePreviousOutputHandler();
-  }
-  if (!urdf) fail(path, "<robot>", "urdfdom rejected it: " + capture.first());
+  ParsedUrdf parsed;
+  parse_urdf_file(path, &parsed);
+  const urdf::ModelInterfaceSharedPtr& urdf = parsed.urdf;
+  const TiXmlElement* robot = parsed.doc.RootElement();
 
   HandModel m;
   m.source = path;
@@ -126,53 +186,8 @@ HandModel load_hand_model(const std::string& path) {
   // Links parents-first, from the root.
   std::function<void(const urdf::LinkConstSharedPtr&, int)> add =
       [&](const urdf::LinkConstSharedPtr& link, int parent_joint) {
-        LinkModel l;
-        l.name = link->name;
+        LinkModel l = parse_link(*link, path);
         l.parent_joint = parent_joint;
-        const std::string where = "link '" + link->name + "'";
-        if (link->inertial) {
-          l.mass = link->inertial->mass;
-          if (!(l.mass > 0.0) || !std::isfinite(l.mass))
-            fail(path, where + " <inertial><mass>", "value must be > 0; got " +
-                                                         std::to_string(l.mass));
-          l.X_LI = to_isometry(link->inertial->origin);
-          const auto& I = *link->inertial;
-          l.inertia << I.ixx, I.ixy, I.ixz, I.ixy, I.iyy, I.iyz, I.ixz, I.iyz, I.izz;
-          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(l.inertia);
-          if (!l.inertia.allFinite() || eig.eigenvalues().minCoeff() <= 0.0)
-            fail(path, where + " <inertial><inertia>", "must be positive definite");
-        }
-        for (const auto& c : link->collision_array) {
-          CollisionShape s;
-          s.X_LS = to_isometry(c->origin);
-          if (!c->geometry) fail(path, where + " <collision>", "has no geometry");
-          switch (c->geometry->type) {
-            case urdf::Geometry::BOX: {
-              auto b = std::static_pointer_cast<urdf::Box>(c->geometry);
-              s.kind = CollisionShape::Kind::kBox;
-              s.size = Eigen::Vector3d(b->dim.x, b->dim.y, b->dim.z);
-              break;
-            }
-            case urdf::Geometry::CYLINDER: {
-              auto cy = std::static_pointer_cast<urdf::Cylinder>(c->geometry);
-              s.kind = CollisionShape::Kind::kCylinder;
-              s.size = Eigen::Vector3d(cy->radius, cy->radius, cy->length);
-              break;
-            }
-            case urdf::Geometry::SPHERE: {
-              auto sp = std::static_pointer_cast<urdf::Sphere>(c->geometry);
-              s.kind = CollisionShape::Kind::kSphere;
-              s.size = Eigen::Vector3d::Constant(sp->radius);
-              break;
-            }
-            default:
-              fail(path, where + " <collision>",
-                   "only box, cylinder and sphere collision shapes are supported");
-          }
-          if (!(s.size.minCoeff() > 0.0))
-            fail(path, where + " <collision>", "sizes must be > 0");
-          l.shapes.push_back(s);
-        }
         const int index = static_cast<int>(m.links.size());
         m.links.push_back(l);
         for (const auto& joint : link->child_joints) {
@@ -261,6 +276,67 @@ HandModel load_hand_model(const std::string& path) {
     m.abduction_hold = number_attribute(a, "hold_angle", path, where);
   }
   return m;
+}
+
+namespace {
+Eigen::Isometry3d pose_attributes(const TiXmlElement* e, const std::string& xyz_attr,
+                                  const std::string& rpy_attr, const std::string& file,
+                                  const std::string& where) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  auto triple = [&](const std::string& attr, Eigen::Vector3d* v) {
+    const char* text = e->Attribute(attr.c_str());
+    if (text == nullptr) return;
+    std::istringstream in(text);
+    if (!(in >> (*v)[0] >> (*v)[1] >> (*v)[2]) || !v->allFinite())
+      fail(file, where, attr + " must be three numbers; got '" + text + "'");
+  };
+  Eigen::Vector3d xyz = Eigen::Vector3d::Zero(), rpy = Eigen::Vector3d::Zero();
+  triple(xyz_attr, &xyz);
+  triple(rpy_attr, &rpy);
+  X.translation() = xyz;
+  X.linear() = (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  return X;
+}
+}  // namespace
+
+ObjectModel load_object_model(const std::string& path) {
+  ParsedUrdf parsed;
+  parse_urdf_file(path, &parsed);
+  const TiXmlElement* robot = parsed.doc.RootElement();
+  ObjectModel o;
+  o.source = path;
+  o.name = parsed.urdf->getName();
+  if (parsed.urdf->links_.size() != 1)
+    fail(path, "<robot>", "an object is one <link>; got " +
+                              std::to_string(parsed.urdf->links_.size()));
+  o.link = parse_link(*parsed.urdf->getRoot(), path);
+  const std::string lwhere = "link '" + o.link.name + "'";
+  if (o.link.mass <= 0.0) fail(path, lwhere + " <inertial>", "missing: an object needs a mass");
+  if (o.link.shapes.empty()) fail(path, lwhere + " <collision>", "missing: an object needs a shape");
+
+  if (const TiXmlElement* c = robot->FirstChildElement("ijpf:contact")) {
+    const std::string where = "<ijpf:contact> (line " + std::to_string(c->Row()) + ")";
+    o.friction = positive_attribute(c, "friction", path, where);
+    o.spinning_friction = positive_attribute(c, "spinning_friction", path, where, true);
+  }
+  const TiXmlElement* pom = robot->FirstChildElement("ijpf:pom");
+  if (pom == nullptr)
+    fail(path, "<robot>", "no <ijpf:pom>: an object needs its tag and point of manipulation");
+  const std::string where = "<ijpf:pom> (line " + std::to_string(pom->Row()) + ")";
+  const char* family = pom->Attribute("tag_family");
+  if (family == nullptr || std::string(family) != "tag36h11")
+    fail(path, where, "tag_family must be tag36h11");
+  const double id = number_attribute(pom, "tag_id", path, where);
+  if (id < 0 || id != std::floor(id) || id > 586)
+    fail(path, where, "tag_id must be a tag36h11 id, 0 to 586; got " + std::to_string(id));
+  o.tag_id = static_cast<int>(id);
+  o.tag_size = positive_attribute(pom, "tag_size", path, where);
+  o.X_OT = pose_attributes(pom, "tag_xyz", "tag_rpy", path, where);
+  o.X_TP = pose_attributes(pom, "pom_xyz", "pom_rpy", path, where);
+  return o;
 }
 
 }  // namespace ijpf::sim

@@ -65,8 +65,19 @@ struct HandWorld::Impl {
 
   double count() const { return 2.0 * M_PI / servo.counts_per_rev; }
 
+  // The object.
+  const ObjectModel* object = nullptr;
+  Eigen::Isometry3d object_X_OB = Eigen::Isometry3d::Identity();  // object's Bullet frame
+  std::unique_ptr<btCollisionShape> object_shape;
+  std::vector<std::unique_ptr<btCollisionShape>> object_children;
+  std::unique_ptr<btDefaultMotionState> object_motion;
+  std::unique_ptr<btRigidBody> object_body;
+  std::unique_ptr<btGeneric6DofSpring2Constraint> object_hold;
+
   ~Impl() {
     if (world) {
+      if (object_hold) world->removeConstraint(object_hold.get());
+      if (object_body) world->removeRigidBody(object_body.get());
       for (auto& l : limits) world->removeMultiBodyConstraint(l.get());
       for (auto& c : colliders) world->removeCollisionObject(c.get());
       if (body) world->removeMultiBody(body.get());
@@ -90,7 +101,14 @@ HandWorld::HandWorld(const HandModel& model, const WorldSettings& s)
   m.world = std::make_unique<btMultiBodyDynamicsWorld>(m.dispatcher.get(), m.broadphase.get(),
                                                        m.solver.get(), m.config.get());
   m.world->setGravity(bt(s.gravity_P));
-  m.world->getSolverInfo().m_numIterations = s.solver_iterations;
+  // Contact settings for centimetre objects and sub-millimetre motion (twin-notes.md: these
+  // behaved in a first grasp experiment): soft position correction, tight slop.
+  btContactSolverInfo& info = m.world->getSolverInfo();
+  info.m_numIterations = s.solver_iterations;
+  info.m_erp2 = 0.08;
+  info.m_frictionERP = 0.2;
+  info.m_linearSlop = 1e-5;
+  gContactBreakingThreshold = 0.002;
 
   const int nl = static_cast<int>(model.links.size());
   m.bullet_link.assign(nl, -2);
@@ -181,6 +199,8 @@ HandWorld::HandWorld(const HandModel& model, const WorldSettings& s)
     }
     auto col = std::make_unique<btMultiBodyLinkCollider>(m.body.get(), m.bullet_link[l]);
     col->setCollisionShape(compound.get());
+    col->setFriction(1.0);  // combined with the object's coefficient (product)
+    col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_HAS_FRICTION_ANCHOR);
     m.shapes.push_back(std::move(compound));
     m.world->addCollisionObject(col.get(), kHandGroup, kObjectGroup);
     if (m.bullet_link[l] == -1) m.body->setBaseCollider(col.get());
@@ -263,6 +283,7 @@ void HandWorld::step(int steps) {
 }
 
 double HandWorld::time() const { return impl_->t; }
+double HandWorld::time_step() const { return impl_->dt; }
 
 double HandWorld::joint_angle(int joint) const {
   const int bl = impl_->joint_link.at(joint);
@@ -290,6 +311,102 @@ Eigen::Isometry3d HandWorld::link_pose(int link) const {
     X_WB.setBasis(m.body->localFrameToWorld(bl, btMatrix3x3::getIdentity()));
   }
   return eig(X_WB) * m.X_LB[link].inverse();
+}
+
+void HandWorld::add_object(const ObjectModel& object, const Eigen::Isometry3d& X_PO,
+                           bool held_in_place) {
+  Impl& m = *impl_;
+  if (m.object_body) throw std::logic_error("add_object: the world holds an object already");
+  m.object = &object;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig3(object.link.inertia);
+  Eigen::Matrix3d V = eig3.eigenvectors();
+  if (V.determinant() < 0) V.col(2) = -V.col(2);
+  m.object_X_OB = object.link.X_LI;
+  m.object_X_OB.linear() = object.link.X_LI.linear() * V;
+  auto compound = std::make_unique<btCompoundShape>();
+  for (const CollisionShape& cs : object.link.shapes) {
+    std::unique_ptr<btCollisionShape> shape;
+    switch (cs.kind) {
+      case CollisionShape::Kind::kBox: shape = std::make_unique<btBoxShape>(bt(Eigen::Vector3d(cs.size / 2))); break;
+      case CollisionShape::Kind::kCylinder:
+        shape = std::make_unique<btCylinderShapeZ>(btVector3(cs.size.x(), cs.size.y(), cs.size.z() / 2));
+        break;
+      case CollisionShape::Kind::kSphere: shape = std::make_unique<btSphereShape>(cs.size.x()); break;
+    }
+    shape->setMargin(0.001);
+    compound->addChildShape(bt_pose(m.object_X_OB.inverse() * cs.X_LS), shape.get());
+    m.object_children.push_back(std::move(shape));
+  }
+  m.object_motion = std::make_unique<btDefaultMotionState>(bt_pose(X_PO * m.object_X_OB));
+  btRigidBody::btRigidBodyConstructionInfo ci(object.link.mass, m.object_motion.get(),
+                                              compound.get(), bt(Eigen::Vector3d(eig3.eigenvalues())));
+  ci.m_friction = object.friction;
+  ci.m_spinningFriction = object.spinning_friction;
+  ci.m_rollingFriction = 0.0;
+  ci.m_linearDamping = 0.0;
+  ci.m_angularDamping = 0.0;
+  m.object_shape = std::move(compound);
+  m.object_body = std::make_unique<btRigidBody>(ci);
+  m.object_body->setActivationState(DISABLE_DEACTIVATION);
+  m.object_body->setCollisionFlags(m.object_body->getCollisionFlags() |
+                                   btCollisionObject::CF_HAS_FRICTION_ANCHOR);
+  m.world->addRigidBody(m.object_body.get(), kObjectGroup, kHandGroup | kObjectGroup);
+  if (held_in_place) {
+    m.object_hold = std::make_unique<btGeneric6DofSpring2Constraint>(
+        *m.object_body, btTransform::getIdentity());
+    for (int i = 0; i < 6; ++i) m.object_hold->setLimit(i, 0.0, 0.0);
+    m.world->addConstraint(m.object_hold.get());
+  }
+}
+
+void HandWorld::release_object() {
+  Impl& m = *impl_;
+  if (m.object_hold) {
+    m.world->removeConstraint(m.object_hold.get());
+    m.object_hold.reset();
+  }
+}
+
+bool HandWorld::has_object() const { return impl_->object_body != nullptr; }
+
+Eigen::Isometry3d HandWorld::object_pose() const {
+  const Impl& m = *impl_;
+  if (!m.object_body) throw std::logic_error("object_pose: no object");
+  return eig(m.object_body->getWorldTransform()) * m.object_X_OB.inverse();
+}
+
+Eigen::Isometry3d HandWorld::pom_pose() const {
+  return object_pose() * impl_->object->X_OT * impl_->object->X_TP;
+}
+
+Eigen::Vector3d HandWorld::object_velocity() const {
+  const btVector3 v = impl_->object_body->getLinearVelocity();
+  return Eigen::Vector3d(v.x(), v.y(), v.z());
+}
+
+std::vector<int> HandWorld::object_contacts() const {
+  const Impl& m = *impl_;
+  std::vector<int> links;
+  if (!m.object_body) return links;
+  btDispatcher* d = m.world->getDispatcher();
+  for (int i = 0; i < d->getNumManifolds(); ++i) {
+    const btPersistentManifold* pm = d->getManifoldByIndexInternal(i);
+    const btCollisionObject* other = nullptr;
+    if (pm->getBody0() == m.object_body.get()) other = pm->getBody1();
+    else if (pm->getBody1() == m.object_body.get()) other = pm->getBody0();
+    if (other == nullptr) continue;
+    bool touching = false;
+    for (int c = 0; c < pm->getNumContacts(); ++c)
+      touching = touching || pm->getContactPoint(c).getDistance() < 0.0005;
+    if (!touching) continue;
+    const auto* col = btMultiBodyLinkCollider::upcast(other);
+    if (col == nullptr) continue;
+    for (std::size_t l = 0; l < m.bullet_link.size(); ++l)
+      if (m.bullet_link[l] == col->m_link && m.bullet_link[l] != -2) links.push_back(static_cast<int>(l));
+  }
+  std::sort(links.begin(), links.end());
+  links.erase(std::unique(links.begin(), links.end()), links.end());
+  return links;
 }
 
 }  // namespace ijpf::sim

@@ -119,8 +119,8 @@ TEST_F(BadHandFiles, NonPositiveMassIsNamed) {
 }
 
 TEST_F(BadHandFiles, BadNumbersAndXmlAreNamed) {
-  expect_error(replace(good, R"(spool_radius="0.0105" stiffness="5000" slack_angle="0">
-    <ijpf:pulley joint="thumb_proximal")", R"(spool_radius="-1" stiffness="5000" slack_angle="0">
+  expect_error(replace(good, R"(spool_radius="0.0105" stiffness="10000" slack_angle="0">
+    <ijpf:pulley joint="thumb_proximal")", R"(spool_radius="-1" stiffness="10000" slack_angle="0">
     <ijpf:pulley joint="thumb_proximal")"), "ijpf:tendon name=\"thumb\"", "spool_radius must be > 0");
   expect_error(replace(good, "</robot>", ""), "line", "not valid XML");
   expect_error(replace(good, R"(<child link="right_distal"/>)", R"(<child link="nowhere"/>)"),

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ijpf/sim/hand_model.h"
+#include "ijpf/sim/object_model.h"
 
 namespace ijpf::sim {
 
@@ -49,12 +50,25 @@ class HandWorld {
 
   void step(int steps = 1);
   double time() const;
+  double time_step() const;
 
   double joint_angle(int joint) const;     // rad, revolute joints of the model
   double joint_velocity(int joint) const;  // rad/s
   double tendon_tension(int tendon) const; // N, as applied in the last step
   // Pose of a model link in the palm frame.
   Eigen::Isometry3d link_pose(int link) const;
+
+  // The grasped object: a free rigid body held by frictional contact alone (no weld). One at a
+  // time; X_PO is its pose in the palm frame. While held_in_place, a 6-DoF constraint keeps it
+  // where it is (a person handing it to the hand); release_object() lets go.
+  void add_object(const ObjectModel& object, const Eigen::Isometry3d& X_PO, bool held_in_place);
+  void release_object();
+  bool has_object() const;
+  Eigen::Isometry3d object_pose() const;  // X_PO
+  Eigen::Isometry3d pom_pose() const;     // X_PP: the point of manipulation in the palm frame
+  Eigen::Vector3d object_velocity() const;  // m/s, of its centre
+  // Model links touching the object now (contact points closer than 0.5 mm).
+  std::vector<int> object_contacts() const;
 
  private:
   struct Impl;

@@ -1,0 +1,21 @@
+<?xml version="1.0"?>
+<!-- Blue prism (paper, hearts; size not given): a 35 x 35 x 50 mm square prism [EST].
+     Object frame: origin at the centre, z pointing away from the palm when held; the AprilTag is
+     on the face toward the palm. Mass and friction [EST]: 3D-printed plastic. -->
+<robot name="blue_prism" xmlns:ijpf="https://github.com/ijpf/ijpf/hand-description">
+  <link name="blue_prism">
+    <inertial>
+      <origin xyz="0 0 0"/>
+      <mass value="0.03"/>
+      <inertia ixx="9.3125e-06" ixy="0" ixz="0" iyy="9.3125e-06" iyz="0" izz="6.1250e-06"/>
+    </inertial>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.035 0.035 0.05"/></geometry>
+    </collision>
+  </link>
+  <ijpf:contact friction="1.2" spinning_friction="0.002"/>
+  <!-- Tag frame as the AprilTag library reports it: x right, y down, z into the tag (here the
+       object's own axes); the POM is the tag centre unless pom_xyz says otherwise. -->
+  <ijpf:pom tag_family="tag36h11" tag_id="4" tag_size="0.02" tag_xyz="0 0 -0.025" tag_rpy="0 0 0"/>
+</robot>

@@ -1,0 +1,21 @@
+<?xml version="1.0"?>
+<!-- White cuboid, 50 x 38 x 75 mm (paper, letter A).
+     Object frame: origin at the centre, z pointing away from the palm when held; the AprilTag is
+     on the face toward the palm. Mass and friction [EST]: 3D-printed plastic. -->
+<robot name="white_cuboid" xmlns:ijpf="https://github.com/ijpf/ijpf/hand-description">
+  <link name="white_cuboid">
+    <inertial>
+      <origin xyz="0 0 0"/>
+      <mass value="0.07"/>
+      <inertia ixx="4.1236e-05" ixy="0" ixz="0" iyy="4.7396e-05" iyz="0" izz="2.3007e-05"/>
+    </inertial>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.05 0.038 0.075"/></geometry>
+    </collision>
+  </link>
+  <ijpf:contact friction="1.2" spinning_friction="0.002"/>
+  <!-- Tag frame as the AprilTag library reports it: x right, y down, z into the tag (here the
+       object's own axes); the POM is the tag centre unless pom_xyz says otherwise. -->
+  <ijpf:pom tag_family="tag36h11" tag_id="3" tag_size="0.02" tag_xyz="0 0 -0.0375" tag_rpy="0 0 0"/>
+</robot>

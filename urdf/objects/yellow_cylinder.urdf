@@ -1,0 +1,21 @@
+<?xml version="1.0"?>
+<!-- Yellow cylinder, 50 x 50 x 77 mm (paper, letter I).
+     Object frame: origin at the centre, z pointing away from the palm when held; the AprilTag is
+     on the face toward the palm. Mass and friction [EST]: 3D-printed plastic. -->
+<robot name="yellow_cylinder" xmlns:ijpf="https://github.com/ijpf/ijpf/hand-description">
+  <link name="yellow_cylinder">
+    <inertial>
+      <origin xyz="0 0 0"/>
+      <mass value="0.06"/>
+      <inertia ixx="3.9020e-05" ixy="0" ixz="0" iyy="3.9020e-05" iyz="0" izz="1.8750e-05"/>
+    </inertial>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.025" length="0.077"/></geometry>
+    </collision>
+  </link>
+  <ijpf:contact friction="1.2" spinning_friction="0.002"/>
+  <!-- Tag frame as the AprilTag library reports it: x right, y down, z into the tag (here the
+       object's own axes); the POM is the tag centre unless pom_xyz says otherwise. -->
+  <ijpf:pom tag_family="tag36h11" tag_id="0" tag_size="0.02" tag_xyz="0 0 -0.0385" tag_rpy="0 0 0"/>
+</robot>
