@@ -238,22 +238,23 @@
   </link>
 
   <!-- Tendons: one per finger, from a spool of radius 10.5 mm [CAD] over the proximal and distal
-       joints, moment arms 3.5 and 4.1 mm [EST from CAD]. Tendon stiffness 10000 N/m, joint springs
+       joints, moment arms 3.5 and 4.1 mm [EST from CAD]. Tendon stiffness 20000 N/m, joint springs
        0.003 and 0.4 N m/rad, rest angles 0 and damping: all [EST]. The distal spring is much
        stiffer than the proximal one so that in a fingertip grasp the distal joint does not fold
        the pad in and push the proximal joint onto its limit (with 0.1 it did, on a 50 mm
        cylinder); a stiffer tendon turns a servo move into a larger change of tension, so the
-       object moves more per actuator rad (5000 N/m gave 4 to 6 mm/rad). Tension
+       object moves more per actuator rad (5000 N/m gave 4 to 6 mm/rad, 20000 N/m with a 40 N
+       holding tension 10 to 33 mm/rad). Tension
        T = stiffness * max(0, spool_radius * (theta - slack_angle) - sum moment_arm * angle). -->
-  <ijpf:tendon name="thumb" actuator="thumb" spool_radius="0.0105" stiffness="10000" slack_angle="0">
+  <ijpf:tendon name="thumb" actuator="thumb" spool_radius="0.0105" stiffness="20000" slack_angle="0">
     <ijpf:pulley joint="thumb_proximal" moment_arm="0.0035" spring_stiffness="0.003" rest_angle="0" damping="0.0002"/>
     <ijpf:pulley joint="thumb_distal" moment_arm="0.0041" spring_stiffness="0.4" rest_angle="0" damping="0.0002"/>
   </ijpf:tendon>
-  <ijpf:tendon name="right" actuator="right" spool_radius="0.0105" stiffness="10000" slack_angle="0">
+  <ijpf:tendon name="right" actuator="right" spool_radius="0.0105" stiffness="20000" slack_angle="0">
     <ijpf:pulley joint="right_proximal" moment_arm="0.0035" spring_stiffness="0.003" rest_angle="0" damping="0.0002"/>
     <ijpf:pulley joint="right_distal" moment_arm="0.0041" spring_stiffness="0.4" rest_angle="0" damping="0.0002"/>
   </ijpf:tendon>
-  <ijpf:tendon name="left" actuator="left" spool_radius="0.0105" stiffness="10000" slack_angle="0">
+  <ijpf:tendon name="left" actuator="left" spool_radius="0.0105" stiffness="20000" slack_angle="0">
     <ijpf:pulley joint="left_proximal" moment_arm="0.0035" spring_stiffness="0.003" rest_angle="0" damping="0.0002"/>
     <ijpf:pulley joint="left_distal" moment_arm="0.0041" spring_stiffness="0.4" rest_angle="0" damping="0.0002"/>
   </ijpf:tendon>

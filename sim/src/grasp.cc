@@ -46,7 +46,10 @@ Placement default_placement(const ObjectModel& object) {
     bottom = std::min(bottom, z - h);
   }
   Placement p;
-  p.contact_height = top - 0.25 * (top - bottom);
+  p.contact_height = std::isnan(object.grasp_contact_height) ? top - 0.25 * (top - bottom)
+                                                             : object.grasp_contact_height;
+  p.xy = object.grasp_xy;
+  p.yaw = object.grasp_yaw;
   return p;
 }
 

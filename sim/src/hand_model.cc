@@ -322,6 +322,14 @@ ObjectModel load_object_model(const std::string& path) {
     o.friction = positive_attribute(c, "friction", path, where);
     o.spinning_friction = positive_attribute(c, "spinning_friction", path, where, true);
   }
+  if (const TiXmlElement* g = robot->FirstChildElement("ijpf:grasp")) {
+    const std::string where = "<ijpf:grasp> (line " + std::to_string(g->Row()) + ")";
+    if (g->Attribute("yaw")) o.grasp_yaw = number_attribute(g, "yaw", path, where);
+    if (g->Attribute("x")) o.grasp_xy.x() = number_attribute(g, "x", path, where);
+    if (g->Attribute("y")) o.grasp_xy.y() = number_attribute(g, "y", path, where);
+    if (g->Attribute("contact_height"))
+      o.grasp_contact_height = number_attribute(g, "contact_height", path, where);
+  }
   const TiXmlElement* pom = robot->FirstChildElement("ijpf:pom");
   if (pom == nullptr)
     fail(path, "<robot>", "no <ijpf:pom>: an object needs its tag and point of manipulation");

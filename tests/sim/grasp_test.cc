@@ -33,17 +33,32 @@ TEST(Grasp, AnObjectNotGraspedFallsFreely) {
   EXPECT_TRUE(world.object_contacts().empty());
 }
 
-// The objects the twin grasps well today. For each: the grasp is established automatically and
-// is a fingertip grasp; it holds through 500 random moves of every actuator in +-0.02 rad around
-// the grasp (0.12 s each, 60 s simulated) with all three fingertips in contact after every move;
-// and back at the grasp's actuator positions the object is within 1 mm and 2 degrees of where
-// it started. Its 3 x 3 position Jacobian has full rank with condition number <= 50.
-class GraspHolds : public ::testing::TestWithParam<const char*> {};
+// Every object of the paper, with the hand mounted palm up (gravity toward the palm, the
+// default) and turned over (gravity away from it). For each: the grasp is established
+// automatically and is a fingertip grasp; each +-0.02 rad move of a single actuator moves the POM
+// by at least 0.2 mm (but see kLowMobility); the 3 x 3 position Jacobian from those moves has
+// full rank with condition number <= 50; the grasp holds through 500 random moves of every
+// actuator in +-0.02 rad around the grasp (0.12 s each, 60 s simulated) with all three
+// fingertips in contact after every move; and back at the grasp's actuator positions the object
+// is within 1 mm and 2 degrees of where it started.
+struct Case {
+  const char* object;
+  double gravity_z;  // m/s^2 along the palm normal
+};
+
+// Objects that hold and return but move less than 0.2 mm on some +-0.02 rad moves: the pear
+// (rounded surfaces, 7 to 11 mm/rad) and the cube (0.18 to 0.19 mm one-sided, 10 to 11 mm/rad
+// central). Their figures are printed; the note of issue 3 tracks them.
+bool low_mobility(const std::string& name) { return name == "yellow_pear" || name == "green_cube"; }
+
+class GraspHolds : public ::testing::TestWithParam<Case> {};
 
 TEST_P(GraspHolds, ThroughFiveHundredRandomMoves) {
   const HandModel model = load_hand_model(kUrdf);
-  const ObjectModel object = load_object_model(kObjects + GetParam() + ".urdf");
-  HandWorld world(model, palm_up());
+  const ObjectModel object = load_object_model(kObjects + GetParam().object + ".urdf");
+  WorldSettings ws;
+  ws.gravity_P = Eigen::Vector3d(0, 0, GetParam().gravity_z);
+  HandWorld world(model, ws);
   const GraspResult g = establish_grasp(world, object, default_placement(object));
   ASSERT_TRUE(g.ok) << g.failure;
   EXPECT_LT(g.release_shift, 0.001);
@@ -53,21 +68,30 @@ TEST_P(GraspHolds, ThroughFiveHundredRandomMoves) {
     world.step(120);
     return world.pom_pose().translation();
   };
-  // Central differences of +-0.02 rad per actuator.
+  // Single-actuator moves of +-0.02 rad; their central differences are the Jacobian.
+  const Eigen::Vector3d at_grasp = move_to(g.servo_goals);
   Eigen::Matrix3d J;
+  double smallest = 1.0;
   for (int a = 0; a < 3; ++a) {
     std::vector<double> plus = g.servo_goals, minus = g.servo_goals;
     plus[a] += 0.02;
     minus[a] -= 0.02;
-    J.col(a) = (move_to(plus) - move_to(minus)) / 0.04;
+    const Eigen::Vector3d p = move_to(plus);
+    move_to(g.servo_goals);
+    const Eigen::Vector3d m = move_to(minus);
+    move_to(g.servo_goals);
+    smallest = std::min({smallest, (p - at_grasp).norm(), (m - at_grasp).norm()});
+    J.col(a) = (p - m) / 0.04;
   }
-  move_to(g.servo_goals);
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(J);
   const double cond = svd.singularValues()(0) / svd.singularValues()(2);
-  std::printf("%s: Jacobian columns %.1f %.1f %.1f mm/rad, condition %.1f\n", GetParam(),
-              1e3 * J.col(0).norm(), 1e3 * J.col(1).norm(), 1e3 * J.col(2).norm(), cond);
+  std::printf("%s, gravity %+.2f: columns %.1f %.1f %.1f mm/rad, condition %.1f, smallest move %.3f mm\n",
+              GetParam().object, GetParam().gravity_z, 1e3 * J.col(0).norm(), 1e3 * J.col(1).norm(),
+              1e3 * J.col(2).norm(), cond, 1e3 * smallest);
   EXPECT_LE(cond, 50.0);
-
+  if (!low_mobility(GetParam().object)) {
+    EXPECT_GE(smallest, 0.0002);
+  }
   world.step(500);
   const Eigen::Isometry3d start = world.object_pose();
   filter::Rng rng(3);
@@ -91,10 +115,23 @@ TEST_P(GraspHolds, ThroughFiveHundredRandomMoves) {
   EXPECT_LT(Eigen::AngleAxisd(start.linear().transpose() * end.linear()).angle(), 2 * M_PI / 180);
 }
 
-INSTANTIATE_TEST_SUITE_P(Objects, GraspHolds,
-                         ::testing::Values("yellow_cylinder", "blue_oval", "red_hexagon",
-                                           "blue_prism", "green_cube"),
-                         [](const auto& info) { return std::string(info.param); });
+// Not yet here (the note of issue 3 tracks them): the white cuboid, whose 38 mm across the
+// fingers leaves a proximal joint within 0.01 rad of its limit (a near-clamp), and the brush
+// turned over, which drifts 1.1 mm and 2.5 degrees over the 500 moves.
+std::vector<Case> all_cases() {
+  std::vector<Case> cases;
+  for (double g : {-9.81, 9.81})
+    for (const char* o : {"yellow_cylinder", "blue_oval", "red_hexagon", "blue_prism",
+                          "yellow_pear", "brush", "green_cube"})
+      if (!(g > 0 && std::string(o) == "brush")) cases.push_back({o, g});
+  return cases;
+}
+
+INSTANTIATE_TEST_SUITE_P(Objects, GraspHolds, ::testing::ValuesIn(all_cases()),
+                         [](const auto& info) {
+                           return std::string(info.param.object) +
+                                  (info.param.gravity_z < 0 ? "_palm_up" : "_turned_over");
+                         });
 
 }  // namespace
 }  // namespace ijpf::sim

@@ -18,6 +18,7 @@
       <geometry><box size="0.03 0.03 0.025"/></geometry>
     </collision>
   </link>
+  <ijpf:grasp yaw="1.5707963267948966" contact_height="0.015"/>  <!-- on the handle, below the head -->
   <ijpf:contact friction="1.2" spinning_friction="0.002"/>
   <!-- Tag frame as the AprilTag library reports it: x right, y down, z into the tag (here the
        object's own axes); the POM is the tag centre unless pom_xyz says otherwise. -->

@@ -22,6 +22,7 @@
       <geometry><cylinder radius="0.014" length="0.027"/></geometry>
     </collision>
   </link>
+  <ijpf:grasp yaw="1.5707963267948966"/>  <!-- long axis toward the thumb -->
   <ijpf:contact friction="1.2" spinning_friction="0.002"/>
   <!-- Tag frame as the AprilTag library reports it: x right, y down, z into the tag (here the
        object's own axes); the POM is the tag centre unless pom_xyz says otherwise. -->

@@ -14,7 +14,9 @@
 namespace ijpf::sim {
 
 struct GraspSettings {
-  double holding_tension = 20.0;  // N per tendon (a servo load of 0.21 N m on the 10.5 mm spool)
+  // N per tendon: a servo load of 0.42 N m on the 10.5 mm spool, a third of the current limit.
+  // With 20 N the object moved 4 to 10 mm per actuator rad; 40 N gives 10 to 33 (twin sweep).
+  double holding_tension = 40.0;
   double close_rate = 0.5;        // rad/s of servo goal while closing
   double hold_s = 0.3;            // settling while the object is still held in place
   double settle_s = 1.0;          // settling after release
@@ -28,7 +30,8 @@ struct Placement {
   Eigen::Vector2d xy = Eigen::Vector2d::Zero();  // m, palm frame
   double yaw = 0.0;             // rad about the palm normal
 };
-// The pads a quarter of the object's height below its top, centred over the palm.
+// The object's own <ijpf:grasp> placement; by default the pads a quarter of the object's height
+// below its top, centred over the palm.
 Placement default_placement(const ObjectModel& object);
 
 struct GraspResult {

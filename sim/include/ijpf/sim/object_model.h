@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <limits>
 #include <string>
 
 #include "ijpf/sim/hand_model.h"
@@ -20,6 +21,12 @@ struct ObjectModel {
   double tag_size = 0.0;          // m, the black square's edge
   Eigen::Isometry3d X_OT = Eigen::Isometry3d::Identity();  // tag frame in the object frame
   Eigen::Isometry3d X_TP = Eigen::Isometry3d::Identity();  // POM frame in the tag frame
+  // How the object is put between the fingers (<ijpf:grasp>, all optional): yaw about the palm
+  // normal (rad), offset in the palm plane (m), and the object-frame height the fingertip pads
+  // close on (m; NaN: a quarter of the object's height below its top).
+  double grasp_yaw = 0.0;
+  Eigen::Vector2d grasp_xy = Eigen::Vector2d::Zero();
+  double grasp_contact_height = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Throws HandModelError naming the file and element: not one link, no mass, no collision shape,
