@@ -200,6 +200,7 @@ int bench_rng(int count, int repeats) {
 void add_bench(CLI::App& app, Run* run) {
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks");
   bench->require_subcommand(1);
+  add_bench_twin(*bench, run);
   CLI::App* f = bench->add_subcommand(
       "filter", "Particle filter frequency, timed as in the paper (section IV-E); prints one JSON "
                 "line last");

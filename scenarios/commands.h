@@ -10,5 +10,7 @@ using Run = std::function<int()>;
 
 // `ijpf bench filter`: the paper's timing of the particle filter (section IV-E).
 void add_bench(CLI::App& app, Run* run);
+// `ijpf bench twin`, under the bench subcommand.
+void add_bench_twin(CLI::App& bench, Run* run);
 
 }  // namespace ijpf::cli

@@ -6,6 +6,7 @@
 
 #include "ijpf/filter/rng.h"
 #include "ijpf/sim/grasp.h"
+#include "ijpf/sim/twin_jacobian.h"
 
 namespace ijpf::sim {
 namespace {
@@ -132,6 +133,49 @@ INSTANTIATE_TEST_SUITE_P(Objects, GraspHolds, ::testing::ValuesIn(all_cases()),
                            return std::string(info.param.object) +
                                   (info.param.gravity_z < 0 ? "_palm_up" : "_turned_over");
                          });
+
+}  // namespace
+}  // namespace ijpf::sim
+
+namespace ijpf::sim {
+namespace {
+
+// Issue 3, acceptance 3. Repeatability: the same moves from the same grasp give the same POM path
+// (within 0.01 mm). The twin's Jacobian has full rank and its pseudoinverse inverts it.
+// Smoothness (Jacobians from +-0.01 and +-0.02 rad moves within 25%) is not met yet: 27 to 28%
+// on this cylinder; the figure is printed here and by `ijpf bench twin`.
+TEST(GraspQuality, RepeatableWithAFullRankJacobianOnTheCylinder) {
+  const HandModel model = load_hand_model(kUrdf);
+  const ObjectModel object = load_object_model(kObjects + "yellow_cylinder.urdf");
+  WorldSettings ws;
+  ws.gravity_P = Eigen::Vector3d(0, 0, -9.81);
+  HandWorld a(model, ws), b(model, ws);
+  const GraspResult ga = establish_grasp(a, object, default_placement(object));
+  const GraspResult gb = establish_grasp(b, object, default_placement(object));
+  ASSERT_TRUE(ga.ok && gb.ok) << ga.failure << gb.failure;
+  filter::Rng rng(5);
+  double worst = 0.0;
+  for (int k = 0; k < 50; ++k) {
+    for (int t = 0; t < 3; ++t) {
+      const double goal = ga.servo_goals[t] + 0.02 * (2 * rng.uniform() - 1);
+      a.set_servo_goal(t, goal);
+      b.set_servo_goal(t, goal);
+    }
+    a.step(120);
+    b.step(120);
+    worst = std::max(worst, (a.pom_pose().translation() - b.pom_pose().translation()).norm());
+  }
+  EXPECT_LT(worst, 1e-5);
+
+  const TwinJacobian j1 = measure_twin_jacobian(a, ga.servo_goals, 0.01, 0.3);
+  const TwinJacobian j2 = measure_twin_jacobian(a, ga.servo_goals, 0.02, 0.3);
+  const double rel = (j1.J.topRows(3) - j2.J.topRows(3)).norm() / j2.J.topRows(3).norm();
+  std::printf("cylinder: condition %.2f (+-0.01) and %.2f (+-0.02); relative difference %.3f\n",
+              j1.condition_position, j2.condition_position, rel);
+  EXPECT_LE(j2.condition_position, 50.0);
+  // The pseudoinverse inverts the position rows (full rank, 3 x 3).
+  EXPECT_LT((j2.jinv_position * j2.J.topRows(3) - Eigen::Matrix3d::Identity()).norm(), 1e-9);
+}
 
 }  // namespace
 }  // namespace ijpf::sim

@@ -1,0 +1,116 @@
+// `ijpf bench twin`: the twin at a grasp, per object: the grasp, the twin's own Jacobian and
+// inverse Jacobian by central differences (+-0.01 and +-0.02 rad), and the physics rate over
+// random exploratory moves (simulated seconds per wall second, one core).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "ijpf/filter/io.h"
+#include "ijpf/filter/rng.h"
+#include "ijpf/sim/grasp.h"
+#include "ijpf/sim/twin_jacobian.h"
+
+namespace ijpf::cli {
+namespace {
+
+struct TwinOptions {
+  std::string hand = "urdf/model_o.urdf";
+  std::vector<std::string> objects = {"yellow_cylinder", "blue_oval",  "red_hexagon", "white_cuboid",
+                                      "blue_prism",      "yellow_pear", "brush",       "green_cube"};
+  std::string mounting = "palm-up";
+  int moves = 500;
+  uint64_t seed = 1;
+  std::string out;
+};
+
+nlohmann::json matrix(const Eigen::MatrixXd& m, double scale) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int i = 0; i < m.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int j = 0; j < m.cols(); ++j) row.push_back(std::round(m(i, j) * scale * 1e4) / 1e4);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+int bench_twin(const TwinOptions& o) {
+  const sim::HandModel model = sim::load_hand_model(o.hand);
+  sim::WorldSettings ws;
+  ws.gravity_P = Eigen::Vector3d(0, 0, o.mounting == "palm-up" ? -9.81 : 9.81);
+  nlohmann::json all = nlohmann::json::array();
+  for (const std::string& name : o.objects) {
+    const std::string dir = o.hand.substr(0, o.hand.find_last_of('/') + 1);
+    const sim::ObjectModel object = sim::load_object_model(dir + "objects/" + name + ".urdf");
+    sim::HandWorld world(model, ws);
+    const auto t0 = std::chrono::steady_clock::now();
+    const double s0 = world.time();
+    const sim::GraspResult g = sim::establish_grasp(world, object, sim::default_placement(object));
+    nlohmann::json r;
+    r["object"] = name;
+    r["mounting"] = o.mounting;
+    r["grasp_ok"] = g.ok;
+    if (!g.ok) r["failure"] = g.failure;
+    const sim::TwinJacobian j1 = sim::measure_twin_jacobian(world, g.servo_goals, 0.01);
+    const sim::TwinJacobian j2 = sim::measure_twin_jacobian(world, g.servo_goals, 0.02);
+    r["jacobian_mm_per_rad"] = matrix(j2.J.topRows(3), 1e3);
+    r["jacobian_rotation_deg_per_rad"] = matrix(j2.J.bottomRows(3), 180 / M_PI);
+    r["inverse_jacobian_rad_per_mm"] = matrix(j2.jinv_position, 1e-3);
+    r["condition_02"] = std::round(j2.condition_position * 100) / 100;
+    r["condition_01"] = std::round(j1.condition_position * 100) / 100;
+    r["smoothness_01_vs_02"] = std::round((j1.J.topRows(3) - j2.J.topRows(3)).norm() /
+                                          j2.J.topRows(3).norm() * 1000) / 1000;
+    // Random exploratory moves, then back to the grasp.
+    const Eigen::Isometry3d start = world.object_pose();
+    filter::Rng rng(o.seed);
+    int lost = 0;
+    for (int k = 0; k < o.moves; ++k) {
+      for (int t = 0; t < 3; ++t)
+        world.set_servo_goal(t, g.servo_goals[t] + 0.02 * (2 * rng.uniform() - 1));
+      world.step(120);
+      lost += world.object_contacts().size() < 3;
+    }
+    for (int t = 0; t < 3; ++t) world.set_servo_goal(t, g.servo_goals[t]);
+    world.step(620);
+    const Eigen::Isometry3d end = world.object_pose();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double simulated = world.time() - s0;
+    r["moves"] = o.moves;
+    r["moves_with_lost_contact"] = lost;
+    r["return_mm"] = std::round((end.translation() - start.translation()).norm() * 1e6) / 1e3;
+    r["return_deg"] = std::round(Eigen::AngleAxisd(start.linear().transpose() * end.linear()).angle() *
+                                 180 / M_PI * 1000) / 1000;
+    r["sim_time_s"] = std::round(simulated * 10) / 10;
+    r["wall_time_s"] = std::round(wall * 100) / 100;
+    r["realtime_factor"] = std::round(simulated / wall * 10) / 10;
+    std::fprintf(stderr, "%s: grasp %s, condition %.1f, %.1fx real time\n", name.c_str(),
+                 g.ok ? "ok" : g.failure.c_str(), j2.condition_position, simulated / wall);
+    all.push_back(r);
+  }
+  if (!o.out.empty()) filter::write_file_atomically(o.out, all.dump(2) + "\n");
+  std::cout << all.dump() << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+void add_bench_twin(CLI::App& bench, Run* run) {
+  CLI::App* t = bench.add_subcommand(
+      "twin", "Grasp each object on the twin: its Jacobian, inverse Jacobian and physics rate");
+  auto o = std::make_shared<TwinOptions>();
+  t->add_option("--hand", o->hand, "Hand description")->check(CLI::ExistingFile)->capture_default_str();
+  t->add_option("--objects", o->objects, "Objects (names in urdf/objects/)")->capture_default_str();
+  t->add_option("--mounting", o->mounting, "palm-up (gravity toward the palm) or turned-over")
+      ->check(CLI::IsMember({"palm-up", "turned-over"}))->capture_default_str();
+  t->add_option("--moves", o->moves, "Random +-0.02 rad moves")->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+  t->add_option("--seed", o->seed, "Seed of the moves")->capture_default_str();
+  t->add_option("--out", o->out, "Also write the JSON here");
+  t->callback([run, o] { *run = [o] { return bench_twin(*o); }; });
+}
+
+}  // namespace ijpf::cli
