@@ -116,14 +116,13 @@ TEST_P(GraspHolds, ThroughFiveHundredRandomMoves) {
   EXPECT_LT(Eigen::AngleAxisd(start.linear().transpose() * end.linear()).angle(), 2 * M_PI / 180);
 }
 
-// Not yet here (the note of issue 3 tracks them): the white cuboid, whose 38 mm across the
-// fingers leaves a proximal joint within 0.01 rad of its limit (a near-clamp), and the brush
-// turned over, which drifts 1.1 mm and 2.5 degrees over the 500 moves.
+// Not yet here (the note of issue 3 tracks it): the brush turned over, which with these moves
+// drifts 1.1 mm and 2.5 degrees over the 500 moves.
 std::vector<Case> all_cases() {
   std::vector<Case> cases;
   for (double g : {-9.81, 9.81})
-    for (const char* o : {"yellow_cylinder", "blue_oval", "red_hexagon", "blue_prism",
-                          "yellow_pear", "brush", "green_cube"})
+    for (const char* o : {"yellow_cylinder", "blue_oval", "red_hexagon", "white_cuboid",
+                          "blue_prism", "yellow_pear", "brush", "green_cube"})
       if (!(g > 0 && std::string(o) == "brush")) cases.push_back({o, g});
   return cases;
 }

@@ -119,9 +119,9 @@ TEST_F(BadHandFiles, NonPositiveMassIsNamed) {
 }
 
 TEST_F(BadHandFiles, BadNumbersAndXmlAreNamed) {
-  expect_error(replace(good, R"(spool_radius="0.0105" stiffness="10000" slack_angle="0">
-    <ijpf:pulley joint="thumb_proximal")", R"(spool_radius="-1" stiffness="10000" slack_angle="0">
-    <ijpf:pulley joint="thumb_proximal")"), "ijpf:tendon name=\"thumb\"", "spool_radius must be > 0");
+  expect_error(replace(good, R"(name="thumb" actuator="thumb" spool_radius="0.0105")",
+                       R"(name="thumb" actuator="thumb" spool_radius="-1")"),
+               "ijpf:tendon name=\"thumb\"", "spool_radius must be > 0");
   expect_error(replace(good, "</robot>", ""), "line", "not valid XML");
   expect_error(replace(good, R"(<child link="right_distal"/>)", R"(<child link="nowhere"/>)"),
                "<robot>", "urdfdom rejected it");

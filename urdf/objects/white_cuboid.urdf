@@ -14,7 +14,7 @@
       <geometry><box size="0.05 0.038 0.075"/></geometry>
     </collision>
   </link>
-  <ijpf:grasp yaw="1.5707963267948966"/>  <!-- 38 mm across the fingers, 50 mm toward the thumb -->
+  <ijpf:grasp yaw="1.5707963267948966" y="0.003"/>  <!-- 38 mm across the fingers, 50 mm toward the thumb, 3 mm toward it: centred, the fingers met the near face with a proximal joint on its limit -->
   <ijpf:contact friction="1.2" spinning_friction="0.002"/>
   <!-- Tag frame as the AprilTag library reports it: x right, y down, z into the tag (here the
        object's own axes); the POM is the tag centre unless pom_xyz says otherwise. -->
