@@ -13,12 +13,19 @@ namespace {
 
 const std::string kUrdf = IJPF_SOURCE_DIR "/urdf/model_o.urdf";
 
+// Free air without gravity: springs, tendon and servo are the only torques.
+WorldSettings no_gravity() {
+  WorldSettings s;
+  s.gravity_P = Eigen::Vector3d::Zero();
+  return s;
+}
+
 // Gravity off: in free air and without gravity, springs and the tendon are the only torques.
 TEST(FingerStatics, SettlesAtTheTorqueBalanceOfEveryJoint) {
   const HandModel model = load_hand_model(kUrdf);
   for (std::size_t t = 0; t < model.tendons.size(); ++t) {
     SCOPED_TRACE(model.tendons[t].name);
-    HandWorld world(model, WorldSettings{});
+    HandWorld world(model, no_gravity());
     const double tension = 0.5;  // N
     world.set_tendon_tension(static_cast<int>(t), tension);
     for (std::size_t o = 0; o < model.tendons.size(); ++o)
@@ -46,7 +53,7 @@ TEST(FingerStatics, WithoutTensionJointsRestAtTheirSpringRestAngles) {
   HandModel model = load_hand_model(kUrdf);
   model.tendons[1].pulleys[0].rest_angle = 0.2;
   model.tendons[1].pulleys[1].rest_angle = 0.1;
-  HandWorld world(model, WorldSettings{});
+  HandWorld world(model, no_gravity());
   world.step(20000);
   EXPECT_EQ(world.tendon_tension(1), 0.0);  // spool at 0, joints curled: the tendon is slack
   EXPECT_NEAR(world.joint_angle(model.tendons[1].pulleys[0].joint), 0.2, 0.002);
@@ -58,7 +65,7 @@ TEST(FingerStatics, WithoutTensionJointsRestAtTheirSpringRestAngles) {
 // T = k_t r_s theta / (1 + k_t sum r_i^2 / k_i).
 TEST(FingerStatics, SpoolDriveMatchesTheTendonEquation) {
   const HandModel model = load_hand_model(kUrdf);
-  HandWorld world(model, WorldSettings{});
+  HandWorld world(model, no_gravity());
   const Tendon& tendon = model.tendons[0];
   const double theta = 0.01;  // rad of spool (a goal of 6.5 counts; the servo takes 7)
   world.set_servo_goal(0, theta);
@@ -77,7 +84,7 @@ TEST(FingerStatics, SpoolDriveMatchesTheTendonEquation) {
 // The servo moves at its profile velocity and takes goals in whole encoder counts.
 TEST(Servo, MovesAtTheProfileVelocityToAQuantizedGoal) {
   const HandModel model = load_hand_model(kUrdf);
-  WorldSettings s;
+  WorldSettings s = no_gravity();
   s.servo.profile_velocity = 2.0;
   HandWorld world(model, s);
   const double count = 2 * M_PI / 4096;
@@ -97,7 +104,7 @@ TEST(Servo, MovesAtTheProfileVelocityToAQuantizedGoal) {
 // torque balance.
 TEST(Servo, YieldsAtTheTorqueLimit) {
   const HandModel model = load_hand_model(kUrdf);
-  WorldSettings s;
+  WorldSettings s = no_gravity();
   s.servo.torque_limit = 0.01;  // N m: 0.95 N of tension
   HandWorld world(model, s);
   world.set_servo_goal(1, 5.0);
@@ -114,7 +121,7 @@ TEST(Servo, YieldsAtTheTorqueLimit) {
 // Forward kinematics of the Bullet multibody agree with the URDF's own chain.
 TEST(FingerStatics, BulletLinkPosesMatchTheUrdfChain) {
   const HandModel model = load_hand_model(kUrdf);
-  HandWorld world(model, WorldSettings{});
+  HandWorld world(model, no_gravity());
   world.set_tendon_tension(1, 0.3);
   world.set_tendon_tension(0, 0.0);
   world.set_tendon_tension(2, 0.0);

@@ -46,6 +46,7 @@ struct Case {
   const char* object;
   double gravity_z;  // m/s^2 along the palm normal
 };
+void PrintTo(const Case& c, std::ostream* os) { *os << c.object << ", gravity " << c.gravity_z; }
 
 // Objects that hold and return but move less than 0.2 mm on some +-0.02 rad moves: the pear
 // (rounded surfaces, 7 to 11 mm/rad) and the cube (0.18 to 0.19 mm one-sided, 10 to 11 mm/rad

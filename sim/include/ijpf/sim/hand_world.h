@@ -26,7 +26,10 @@ struct ServoSettings {
 struct WorldSettings {
   double time_step = 1e-3;  // s; one internal Bullet step per step() (twin-notes.md)
   int solver_iterations = 50;
-  Eigen::Vector3d gravity_P = Eigen::Vector3d::Zero();  // m/s^2 in the palm frame
+  // m/s^2 in the palm frame. The default mounting is palm up, as on the paper's hand: the camera
+  // in the palm looks up at the tag on the object's lower face, gravity pulls toward the palm.
+  // Turned over: (0, 0, +9.81). Zero for statics in free air.
+  Eigen::Vector3d gravity_P = Eigen::Vector3d(0, 0, -9.81);
   ServoSettings servo;
 };
 
