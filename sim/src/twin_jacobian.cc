@@ -9,7 +9,7 @@ TwinJacobian measure_twin_jacobian(HandWorld& world, const std::vector<double>& 
                                    double settle_s) {
   const int n = static_cast<int>(goals.size());
   const int steps = static_cast<int>(std::lround(settle_s / world.time_step()));
-  auto move_to = [&](const std::vector<double>& g) {
+  auto move_to = [&](const std::vector<double>& g) -> Eigen::Isometry3d {
     for (int t = 0; t < n; ++t) world.set_servo_goal(t, g[t]);
     world.step(steps);
     return world.pom_pose();

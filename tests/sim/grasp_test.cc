@@ -65,7 +65,8 @@ TEST_P(GraspHolds, ThroughFiveHundredRandomMoves) {
   ASSERT_TRUE(g.ok) << g.failure;
   EXPECT_LT(g.release_shift, 0.001);
 
-  auto move_to = [&](const std::vector<double>& goals) {
+  // (Returns a vector, not Eigen's view into a temporary pose.)
+  auto move_to = [&](const std::vector<double>& goals) -> Eigen::Vector3d {
     for (std::size_t t = 0; t < goals.size(); ++t) world.set_servo_goal(static_cast<int>(t), goals[t]);
     world.step(120);
     return world.pom_pose().translation();
