@@ -42,6 +42,43 @@ Eigen::Isometry3d eig(const btTransform& t) {
 constexpr int kHandGroup = 1;
 constexpr int kObjectGroup = 2;
 
+// Bullet wants a diagonal inertia in the body frame: the link's principal inertial frame (in the
+// link frame) and its principal moments.
+Eigen::Isometry3d principal_frame(const LinkModel& link, Eigen::Vector3d* moments) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig3(link.inertia);
+  Eigen::Matrix3d V = eig3.eigenvectors();
+  if (V.determinant() < 0) V.col(2) = -V.col(2);
+  *moments = eig3.eigenvalues();
+  Eigen::Isometry3d X = link.X_LI;
+  X.linear() = link.X_LI.linear() * V;
+  return X;
+}
+
+// A compound of the link's shapes in its Bullet frame X_LB; the children go to `children`
+// (Bullet's compound does not own them). Margins of 1 mm for centimetre objects and
+// sub-millimetre motion (twin-notes.md).
+std::unique_ptr<btCompoundShape> make_compound(
+    const std::vector<CollisionShape>& shapes, const Eigen::Isometry3d& X_LB,
+    std::vector<std::unique_ptr<btCollisionShape>>* children) {
+  auto compound = std::make_unique<btCompoundShape>();
+  for (const CollisionShape& cs : shapes) {
+    std::unique_ptr<btCollisionShape> shape;
+    switch (cs.kind) {
+      case CollisionShape::Kind::kBox:
+        shape = std::make_unique<btBoxShape>(bt(Eigen::Vector3d(cs.size / 2)));
+        break;
+      case CollisionShape::Kind::kCylinder:
+        shape = std::make_unique<btCylinderShapeZ>(btVector3(cs.size.x(), cs.size.y(), cs.size.z() / 2));
+        break;
+      case CollisionShape::Kind::kSphere: shape = std::make_unique<btSphereShape>(cs.size.x()); break;
+    }
+    shape->setMargin(0.001);
+    compound->addChildShape(bt_pose(X_LB.inverse() * cs.X_LS), shape.get());
+    children->push_back(std::move(shape));
+  }
+  return compound;
+}
+
 }  // namespace
 
 struct HandWorld::Impl {
@@ -116,16 +153,8 @@ HandWorld::HandWorld(const HandModel& model, const WorldSettings& s)
   m.X_LB.assign(nl, Eigen::Isometry3d::Identity());
   // Principal axes of each link's inertia: Bullet wants a diagonal inertia in the link frame.
   std::vector<Eigen::Vector3d> principal(nl, Eigen::Vector3d::Zero());
-  for (int l = 0; l < nl; ++l) {
-    const LinkModel& link = model.links[l];
-    if (link.mass <= 0.0) continue;
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig3(link.inertia);
-    Eigen::Matrix3d V = eig3.eigenvectors();
-    if (V.determinant() < 0) V.col(2) = -V.col(2);
-    principal[l] = eig3.eigenvalues();
-    m.X_LB[l] = link.X_LI;
-    m.X_LB[l].linear() = link.X_LI.linear() * V;
-  }
+  for (int l = 0; l < nl; ++l)
+    if (model.links[l].mass > 0.0) m.X_LB[l] = principal_frame(model.links[l], &principal[l]);
   // Multibody links: every model link with mass except the root; frame-only links (no mass,
   // like the camera) must be leaves and stay out of the dynamics.
   int count = 0;
@@ -178,25 +207,11 @@ HandWorld::HandWorld(const HandModel& model, const WorldSettings& s)
   m.body->finalizeMultiDof();
   m.world->addMultiBody(m.body.get());
 
-  // Collision shapes, in each link's Bullet frame. Margins of 1 mm for centimetre objects and
-  // sub-millimetre motion (twin-notes.md).
+  // Collision shapes, in each link's Bullet frame.
   for (int l = 0; l < nl; ++l) {
     const LinkModel& link = model.links[l];
     if (link.shapes.empty() || m.bullet_link[l] == -2) continue;
-    auto compound = std::make_unique<btCompoundShape>();
-    for (const CollisionShape& cs : link.shapes) {
-      std::unique_ptr<btCollisionShape> shape;
-      switch (cs.kind) {
-        case CollisionShape::Kind::kBox: shape = std::make_unique<btBoxShape>(bt(Eigen::Vector3d(cs.size / 2))); break;
-        case CollisionShape::Kind::kCylinder:
-          shape = std::make_unique<btCylinderShapeZ>(btVector3(cs.size.x(), cs.size.y(), cs.size.z() / 2));
-          break;
-        case CollisionShape::Kind::kSphere: shape = std::make_unique<btSphereShape>(cs.size.x()); break;
-      }
-      shape->setMargin(0.001);
-      compound->addChildShape(bt_pose(m.X_LB[l].inverse() * cs.X_LS), shape.get());
-      m.shapes.push_back(std::move(shape));
-    }
+    auto compound = make_compound(link.shapes, m.X_LB[l], &m.shapes);
     auto col = std::make_unique<btMultiBodyLinkCollider>(m.body.get(), m.bullet_link[l]);
     col->setCollisionShape(compound.get());
     col->setFriction(1.0);  // combined with the object's coefficient (product)
@@ -318,28 +333,12 @@ void HandWorld::add_object(const ObjectModel& object, const Eigen::Isometry3d& X
   Impl& m = *impl_;
   if (m.object_body) throw std::logic_error("add_object: the world holds an object already");
   m.object = &object;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig3(object.link.inertia);
-  Eigen::Matrix3d V = eig3.eigenvectors();
-  if (V.determinant() < 0) V.col(2) = -V.col(2);
-  m.object_X_OB = object.link.X_LI;
-  m.object_X_OB.linear() = object.link.X_LI.linear() * V;
-  auto compound = std::make_unique<btCompoundShape>();
-  for (const CollisionShape& cs : object.link.shapes) {
-    std::unique_ptr<btCollisionShape> shape;
-    switch (cs.kind) {
-      case CollisionShape::Kind::kBox: shape = std::make_unique<btBoxShape>(bt(Eigen::Vector3d(cs.size / 2))); break;
-      case CollisionShape::Kind::kCylinder:
-        shape = std::make_unique<btCylinderShapeZ>(btVector3(cs.size.x(), cs.size.y(), cs.size.z() / 2));
-        break;
-      case CollisionShape::Kind::kSphere: shape = std::make_unique<btSphereShape>(cs.size.x()); break;
-    }
-    shape->setMargin(0.001);
-    compound->addChildShape(bt_pose(m.object_X_OB.inverse() * cs.X_LS), shape.get());
-    m.object_children.push_back(std::move(shape));
-  }
+  Eigen::Vector3d moments;
+  m.object_X_OB = principal_frame(object.link, &moments);
+  auto compound = make_compound(object.link.shapes, m.object_X_OB, &m.object_children);
   m.object_motion = std::make_unique<btDefaultMotionState>(bt_pose(X_PO * m.object_X_OB));
   btRigidBody::btRigidBodyConstructionInfo ci(object.link.mass, m.object_motion.get(),
-                                              compound.get(), bt(Eigen::Vector3d(eig3.eigenvalues())));
+                                              compound.get(), bt(moments));
   ci.m_friction = object.friction;
   ci.m_spinningFriction = object.spinning_friction;
   ci.m_rollingFriction = 0.0;
