@@ -48,10 +48,11 @@ struct Case {
 };
 void PrintTo(const Case& c, std::ostream* os) { *os << c.object << ", gravity " << c.gravity_z; }
 
-// Objects that hold and return but move less than 0.2 mm on some +-0.02 rad moves: the pear
-// (rounded surfaces, 7 to 11 mm/rad) and the cube (0.18 to 0.19 mm one-sided, 10 to 11 mm/rad
-// central). Their figures are printed; the note of issue 3 tracks them.
-bool low_mobility(const std::string& name) { return name == "yellow_pear" || name == "green_cube"; }
+// The one object that holds and returns but moves less than 0.2 mm on some +-0.02 rad moves: the
+// pear (sphere on sphere at the pads, 7 to 10 mm/rad; a higher holding tension or a softer distal
+// spring, which would move it more, pushes the thumb's proximal joint onto its limit). Its figures
+// are printed; the note of issue 3 tracks it.
+bool low_mobility(const std::string& name) { return name == "yellow_pear"; }
 
 class GraspHolds : public ::testing::TestWithParam<Case> {};
 
@@ -95,6 +96,16 @@ TEST_P(GraspHolds, ThroughFiveHundredRandomMoves) {
   if (!low_mobility(GetParam().object)) {
     EXPECT_GE(smallest, 0.0002);
   }
+  // Smoothness (acceptance 3): the Jacobians from +-0.01 and +-0.02 rad moves agree within 25%
+  // (relative Frobenius norm of the position rows). Stick-slip at the contacts breaks this first.
+  {
+    const TwinJacobian j1 = measure_twin_jacobian(world, g.servo_goals, 0.01, 0.3);
+    const TwinJacobian j2 = measure_twin_jacobian(world, g.servo_goals, 0.02, 0.3);
+    const double rel = (j1.J.topRows(3) - j2.J.topRows(3)).norm() / j2.J.topRows(3).norm();
+    std::printf("%s, gravity %+.2f: +-0.01 against +-0.02 rad Jacobians differ by %.3f\n",
+                GetParam().object, GetParam().gravity_z, rel);
+    EXPECT_LE(rel, 0.25);
+  }
   world.step(500);
   const Eigen::Isometry3d start = world.object_pose();
   filter::Rng rng(3);
@@ -118,14 +129,12 @@ TEST_P(GraspHolds, ThroughFiveHundredRandomMoves) {
   EXPECT_LT(Eigen::AngleAxisd(start.linear().transpose() * end.linear()).angle(), 2 * M_PI / 180);
 }
 
-// Not yet here (the note of issue 3 tracks it): the brush turned over, which with these moves
-// drifts 1.1 mm and 2.5 degrees over the 500 moves.
 std::vector<Case> all_cases() {
   std::vector<Case> cases;
   for (double g : {-9.81, 9.81})
     for (const char* o : {"yellow_cylinder", "blue_oval", "red_hexagon", "white_cuboid",
                           "blue_prism", "yellow_pear", "brush", "green_cube"})
-      if (!(g > 0 && std::string(o) == "brush")) cases.push_back({o, g});
+      cases.push_back({o, g});
   return cases;
 }
 
@@ -143,8 +152,7 @@ namespace {
 
 // Issue 3, acceptance 3. Repeatability: the same moves from the same grasp give the same POM path
 // (within 0.01 mm). The twin's Jacobian has full rank and its pseudoinverse inverts it.
-// Smoothness (Jacobians from +-0.01 and +-0.02 rad moves within 25%) is not met yet: 27 to 28%
-// on this cylinder; the figure is printed here and by `ijpf bench twin`.
+// (Smoothness is checked for every object in GraspHolds.)
 TEST(GraspQuality, RepeatableWithAFullRankJacobianOnTheCylinder) {
   const HandModel model = load_hand_model(kUrdf);
   const ObjectModel object = load_object_model(kObjects + "yellow_cylinder.urdf");
@@ -173,6 +181,7 @@ TEST(GraspQuality, RepeatableWithAFullRankJacobianOnTheCylinder) {
   const double rel = (j1.J.topRows(3) - j2.J.topRows(3)).norm() / j2.J.topRows(3).norm();
   std::printf("cylinder: condition %.2f (+-0.01) and %.2f (+-0.02); relative difference %.3f\n",
               j1.condition_position, j2.condition_position, rel);
+  EXPECT_LE(rel, 0.25);
   EXPECT_LE(j2.condition_position, 50.0);
   // The pseudoinverse inverts the position rows (full rank, 3 x 3).
   EXPECT_LT((j2.jinv_position * j2.J.topRows(3) - Eigen::Matrix3d::Identity()).norm(), 1e-9);

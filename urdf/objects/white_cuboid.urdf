@@ -15,7 +15,10 @@
     </collision>
   </link>
   <ijpf:grasp yaw="1.5707963267948966" y="0.003"/>  <!-- 38 mm across the fingers, 50 mm toward the thumb, 3 mm toward it: centred, the fingers met the near face with a proximal joint on its limit -->
-  <ijpf:contact friction="1.2" spinning_friction="0.002"/>
+  <!-- Torsional friction [EST] 0.3 mm: a hard plastic patch of about 0.4 mm radius (2/3 mu a).
+       Higher values (2 mm) made the grasp stick and slip: Jacobians from +-0.01 and +-0.02 rad
+       moves differed by 25 to 60% (twin sweep 2026-12-13). -->
+  <ijpf:contact friction="1.2" spinning_friction="0.0003"/>
   <!-- Tag frame as the AprilTag library reports it: x right, y down, z into the tag (here the
        object's own axes); the POM is the tag centre unless pom_xyz says otherwise. -->
   <ijpf:pom tag_family="tag36h11" tag_id="3" tag_size="0.02" tag_xyz="0 0 -0.0375" tag_rpy="0 0 0"/>
