@@ -17,5 +17,9 @@ if(NOT "${BULLET64_CFLAGS}" MATCHES "BT_USE_DOUBLE_PRECISION")
 endif()
 # The hand description: urdfdom (which parses with TinyXML, also used for ijpf's extension).
 find_package(urdfdom REQUIRED)
-# Later (hal/): AprilTag's CMake config gives apriltag::apriltag.
-find_package(apriltag QUIET)
+# The POM tracker (hal/): AprilTag 3's CMake config gives apriltag::apriltag; OpenCV for the
+# pose (solvePnP's IPPE_SQUARE gives both planar solutions), image handling and video.
+find_package(apriltag 3 REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d imgcodecs videoio)
+# The renderer (sim/): OSMesa, off-screen, no display.
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)

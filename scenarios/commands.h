@@ -12,5 +12,7 @@ using Run = std::function<int()>;
 void add_bench(CLI::App& app, Run* run);
 // `ijpf bench twin`, under the bench subcommand.
 void add_bench_twin(CLI::App& bench, Run* run);
+// `ijpf bench camera`, under the bench subcommand.
+void add_bench_camera(CLI::App& bench, Run* run);
 
 }  // namespace ijpf::cli

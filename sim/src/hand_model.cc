@@ -317,6 +317,20 @@ ObjectModel load_object_model(const std::string& path) {
   if (o.link.mass <= 0.0) fail(path, lwhere + " <inertial>", "missing: an object needs a mass");
   if (o.link.shapes.empty()) fail(path, lwhere + " <collision>", "missing: an object needs a shape");
 
+  // Colour: the link's visual material, else the first robot-level material with a colour.
+  urdf::MaterialSharedPtr material;
+  const urdf::LinkConstSharedPtr root = parsed.urdf->getRoot();
+  if (root->visual && root->visual->material) material = root->visual->material;
+  for (const auto& [name, mat] : parsed.urdf->materials_)
+    if (!material && mat) material = mat;
+  if (material) {
+    const urdf::Color& c = material->color;
+    for (float v : {c.r, c.g, c.b})
+      if (!(v >= 0.0f && v <= 1.0f))
+        fail(path, "<material name=\"" + material->name + "\">", "color rgba must be in 0..1");
+    o.rgb = Eigen::Vector3f(c.r, c.g, c.b);
+  }
+
   if (const TiXmlElement* c = robot->FirstChildElement("ijpf:contact")) {
     const std::string where = "<ijpf:contact> (line " + std::to_string(c->Row()) + ")";
     o.friction = positive_attribute(c, "friction", path, where);

@@ -368,6 +368,11 @@ void HandWorld::release_object() {
 
 bool HandWorld::has_object() const { return impl_->object_body != nullptr; }
 
+const ObjectModel& HandWorld::object() const {
+  if (!impl_->object) throw std::logic_error("object: no object");
+  return *impl_->object;
+}
+
 Eigen::Isometry3d HandWorld::object_pose() const {
   const Impl& m = *impl_;
   if (!m.object_body) throw std::logic_error("object_pose: no object");

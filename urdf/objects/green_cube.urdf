@@ -3,6 +3,8 @@
      Object frame: origin at the centre, z pointing away from the palm when held; the AprilTag is
      on the face toward the palm. Mass and friction [EST]: 3D-printed plastic. -->
 <robot name="green_cube" xmlns:ijpf="https://github.com/ijpf/ijpf/hand-description">
+  <!-- Colour for rendering (URDF material; [EST] from the paper's photographs). -->
+  <material name="green"><color rgba="0.15 0.65 0.25 1"/></material>
   <link name="green_cube">
     <inertial>
       <origin xyz="0 0 0"/>

@@ -3,6 +3,8 @@
      Object frame: origin at the centre, z pointing away from the palm when held; the AprilTag is
      on the face toward the palm. Mass and friction [EST]: 3D-printed plastic. -->
 <robot name="yellow_pear" xmlns:ijpf="https://github.com/ijpf/ijpf/hand-description">
+  <!-- Colour for rendering (URDF material; [EST] from the paper's photographs). -->
+  <material name="yellow"><color rgba="0.95 0.80 0.10 1"/></material>
   <link name="yellow_pear">
     <inertial>
       <origin xyz="0 0 0"/>

@@ -67,6 +67,7 @@ class HandWorld {
   void add_object(const ObjectModel& object, const Eigen::Isometry3d& X_PO, bool held_in_place);
   void release_object();
   bool has_object() const;
+  const ObjectModel& object() const;  // the object added (throws if none)
   Eigen::Isometry3d object_pose() const;  // X_PO
   Eigen::Isometry3d pom_pose() const;     // X_PP: the point of manipulation in the palm frame
   Eigen::Vector3d object_velocity() const;  // m/s, of its centre

@@ -16,6 +16,9 @@ struct ObjectModel {
   LinkModel link;                 // the object's frame: origin at its centre, z away from the palm
   double friction = 1.0;          // Coulomb coefficient against the fingertip pads
   double spinning_friction = 0.0; // m (Bullet's torsional friction)
+  // Colour for rendering (reflectance 0 to 1): the URDF's material (robot-level <material> or
+  // the link's <visual>), grey if none.
+  Eigen::Vector3f rgb = Eigen::Vector3f(0.6f, 0.6f, 0.6f);
   // The AprilTag (tag36h11) on the face toward the palm, and the point of manipulation.
   int tag_id = 0;
   double tag_size = 0.0;          // m, the black square's edge

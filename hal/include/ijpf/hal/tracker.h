@@ -1,0 +1,88 @@
+// The POM tracker: AprilTag 3 (tag36h11) detection on a camera image, the tag's pose from its four
+// corners, the POM as the tag pose times a fixed offset. One piece of code for the rendered and
+// the captured camera. A pose is reported only when it is unambiguous: a planar square seen
+// nearly face on has two poses that explain its corners almost equally (the "flip"), and the
+// tracker says so rather than guess.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "ijpf/hal/camera.h"
+
+namespace ijpf::hal {
+
+struct TrackerSettings {
+  int tag_id = 0;             // the POM's tag36h11 id
+  double tag_size = 0.02;     // m, the black square's edge
+  Eigen::Isometry3d X_TP = Eigen::Isometry3d::Identity();  // the POM in the tag frame
+  // Detections weaker than this (AprilTag's decision margin) or with more corrected bits are
+  // not the tag.
+  double min_decision_margin = 25.0;
+  int max_hamming = 1;
+  // The accepted pose must reproject the corners within this (px, RMS over the four).
+  double max_reprojection_px = 1.0;
+  // Flip test on the two planar solutions (IPPE). The other one reprojects at least
+  // `min_ambiguity_ratio` times worse: the best is the pose. Otherwise the corners cannot tell
+  // the two apart: if they are at most `max_flip_separation` (rad) apart (a tag seen nearly face
+  // on, where both are close to the truth and agree on the position), the pose is their midpoint
+  // and `rotation_uncertainty` says how far either is from it; farther apart, no pose (kAmbiguous).
+  double min_ambiguity_ratio = 3.0;
+  double max_flip_separation = 10.0 * M_PI / 180;
+  // Refine AprilTag's corners from subpixel fits of the tag's four outer edges.
+  bool refine_corners = true;
+  // AprilTag detector: decimation of the quad search (1 = full resolution), threads.
+  float quad_decimate = 1.0f;
+  float quad_sigma = 0.8f;  // px, Gaussian blur before the quad search (against pixel noise)
+  int threads = 1;
+};
+
+enum class TrackStatus {
+  kOk,         // the tag was found and its pose is good
+  kLost,       // the tag is not in the image (or too weak, or hidden)
+  kAmbiguous,  // found, but its two candidate poses explain it almost equally: no pose
+  kRejected,   // found, but the pose reprojects poorly (partly hidden, blurred)
+};
+const char* to_string(TrackStatus s);
+
+struct TrackResult {
+  TrackStatus status = TrackStatus::kLost;
+  std::string reason;  // why, for anything but kOk
+  Eigen::Isometry3d X_CT = Eigen::Isometry3d::Identity();  // tag in the camera frame (kOk)
+  Eigen::Isometry3d X_CP = Eigen::Isometry3d::Identity();  // POM in the camera frame (kOk)
+  // Quality: AprilTag's decision margin, the RMS corner reprojection error of the pose (px),
+  // and how much worse the other planar solution reprojects (ratio; large is unambiguous).
+  double decision_margin = 0.0;
+  double reprojection_px = 0.0;
+  double ambiguity_ratio = 0.0;
+  double rotation_uncertainty = 0.0;  // rad: half the flip separation when the midpoint was taken
+  bool has_corners = false;                    // the tag was detected (any status but kLost)
+  std::array<Eigen::Vector2d, 4> corners{};    // px, in the order of the tag frame corners
+                                               // (-s/2, s/2), (s/2, s/2), (s/2, -s/2), (-s/2, -s/2)
+  int other_tags = 0;                          // tags with other ids in the image
+  bool ok() const { return status == TrackStatus::kOk; }
+};
+
+class TagTracker {
+ public:
+  // Throws std::invalid_argument naming the setting (bad intrinsics, id, size).
+  TagTracker(const CameraIntrinsics& camera, const TrackerSettings& settings);
+  ~TagTracker();
+  TagTracker(const TagTracker&) = delete;
+  TagTracker& operator=(const TagTracker&) = delete;
+
+  // A grey (CV_8UC1) or colour (CV_8UC3, BGR) image of the camera's size.
+  TrackResult track(const cv::Mat& image) const;
+
+  const CameraIntrinsics& camera() const;
+  const TrackerSettings& settings() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ijpf::hal

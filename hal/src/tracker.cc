@@ -1,0 +1,265 @@
+#include "ijpf/hal/tracker.h"
+
+#include <apriltag/apriltag.h>
+#include <apriltag/tag36h11.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <vector>
+
+namespace ijpf::hal {
+
+const char* to_string(TrackStatus s) {
+  switch (s) {
+    case TrackStatus::kOk: return "ok";
+    case TrackStatus::kLost: return "lost";
+    case TrackStatus::kAmbiguous: return "ambiguous";
+    case TrackStatus::kRejected: return "rejected";
+  }
+  return "?";
+}
+
+struct TagTracker::Impl {
+  CameraIntrinsics camera;
+  TrackerSettings settings;
+  apriltag_family_t* family = nullptr;
+  apriltag_detector_t* detector = nullptr;
+  cv::Mat K, dist;
+  std::vector<cv::Point3d> object_points;
+
+  ~Impl() {
+    if (detector) apriltag_detector_destroy(detector);
+    if (family) tag36h11_destroy(family);
+  }
+};
+
+TagTracker::TagTracker(const CameraIntrinsics& camera, const TrackerSettings& s)
+    : impl_(std::make_unique<Impl>()) {
+  camera.validate();
+  if (s.tag_id < 0 || s.tag_id > 586)
+    throw std::invalid_argument("tracker: tag_id must be a tag36h11 id, 0 to 586; got " +
+                                std::to_string(s.tag_id));
+  if (!(s.tag_size > 0) || !std::isfinite(s.tag_size))
+    throw std::invalid_argument("tracker: tag_size must be > 0 m");
+  if (!(s.quad_decimate >= 1.0f)) throw std::invalid_argument("tracker: quad_decimate must be >= 1");
+  if (s.threads < 1) throw std::invalid_argument("tracker: threads must be >= 1");
+  if (s.max_hamming < 0 || s.max_hamming > 2)
+    throw std::invalid_argument("tracker: max_hamming must be 0, 1 or 2");
+  Impl& m = *impl_;
+  m.camera = camera;
+  m.settings = s;
+  m.family = tag36h11_create();
+  m.detector = apriltag_detector_create();
+  apriltag_detector_add_family_bits(m.detector, m.family, s.max_hamming);
+  m.detector->quad_decimate = s.quad_decimate;
+  m.detector->quad_sigma = s.quad_sigma;
+  m.detector->nthreads = s.threads;
+  m.detector->refine_edges = true;
+  m.detector->decode_sharpening = 0.25;
+  m.K = (cv::Mat_<double>(3, 3) << camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
+  m.dist = cv::Mat(camera.distortion, true);
+  const double h = s.tag_size / 2;
+  // The order SOLVEPNP_IPPE_SQUARE requires, and the tag frame (x right, y down, z into the tag).
+  m.object_points = {{-h, h, 0}, {h, h, 0}, {h, -h, 0}, {-h, -h, 0}};
+}
+
+TagTracker::~TagTracker() = default;
+const CameraIntrinsics& TagTracker::camera() const { return impl_->camera; }
+const TrackerSettings& TagTracker::settings() const { return impl_->settings; }
+
+namespace {
+
+Eigen::Isometry3d pose_from(const cv::Mat& rvec, const cv::Mat& tvec) {
+  cv::Mat R;
+  cv::Rodrigues(rvec, R);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) X.linear()(i, j) = R.at<double>(i, j);
+    X.translation()(i) = tvec.at<double>(i);
+  }
+  return X;
+}
+
+double bilinear(const cv::Mat& grey, double x, double y) {
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= grey.cols || y0 + 1 >= grey.rows) return NAN;
+  const double fx = x - x0, fy = y - y0;
+  const uint8_t* r0 = grey.ptr<uint8_t>(y0);
+  const uint8_t* r1 = grey.ptr<uint8_t>(y0 + 1);
+  return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
+}
+
+// Subpixel corners from the tag's four outer edges. AprilTag's corners come from lines fitted to
+// a thresholded image and are a few tenths of a pixel off on antialiased, noisy edges. Here each
+// edge of the black square is found along many normals (between its 20% and 80%, away from the
+// rounded corners) at the level halfway between the black border inside and the white ring
+// outside, both sampled within one cell of the edge (a cell is an eighth of the black square,
+// and both rings are a cell wide); a line through those points per edge, and the corners are
+// where neighbouring lines meet. On a rendered tag this cuts the corner error about in half.
+// Leaves a corner as it was where an edge gives too few points.
+void refine_corners(const cv::Mat& grey, std::vector<cv::Point2d>* corners) {
+  std::vector<cv::Point2d>& p = *corners;
+  const cv::Point2d centre = (p[0] + p[1] + p[2] + p[3]) / 4;
+  double side = 0;
+  for (int i = 0; i < 4; ++i) side += cv::norm(p[i] - p[(i + 1) % 4]) / 4;
+  const double cell = side / 8;
+  if (cell < 3) return;  // too small to sample inside one cell
+  std::array<cv::Vec4d, 4> lines;  // (dx, dy, x0, y0)
+  for (int e = 0; e < 4; ++e) {
+    const cv::Point2d a = p[e], b = p[(e + 1) % 4];
+    const cv::Point2d d = (b - a) / cv::norm(b - a);
+    cv::Point2d n(-d.y, d.x);
+    if (n.dot((a + b) / 2 - centre) < 0) n = -n;  // pointing out of the tag
+    std::vector<cv::Point2d> edge;
+    const int samples = std::max(8, static_cast<int>(cv::norm(b - a) / 1.5));
+    for (int k = 0; k < samples; ++k) {
+      const cv::Point2d base = a + (b - a) * (0.2 + 0.6 * (k + 0.5) / samples);
+      const double step = 0.1, reach = 0.6 * cell;
+      std::vector<double> prof;
+      for (double t = -reach; t <= reach + 1e-9; t += step) {
+        const cv::Point2d q = base + n * t;
+        prof.push_back(bilinear(grey, q.x, q.y));
+      }
+      const int m = static_cast<int>(prof.size());
+      double black = 0, white = 0;
+      int nb = 0, nw = 0;
+      bool valid = true;
+      for (int i = 0; i < m; ++i) {
+        const double t = -reach + i * step;
+        if (std::isnan(prof[i])) valid = false;
+        if (t < -0.3 * cell) black += prof[i], ++nb;
+        if (t > 0.3 * cell) white += prof[i], ++nw;
+      }
+      if (!valid || nb == 0 || nw == 0) continue;
+      black /= nb;
+      white /= nw;
+      if (white - black < 20) continue;
+      const double mid = 0.5 * (black + white);
+      // The crossing nearest to the current edge estimate (t = 0).
+      double best = NAN;
+      for (int i = 0; i + 1 < m; ++i)
+        if ((prof[i] - mid) * (prof[i + 1] - mid) <= 0 && prof[i] != prof[i + 1]) {
+          const double t = -reach + (i + (mid - prof[i]) / (prof[i + 1] - prof[i])) * step;
+          if (std::isnan(best) || std::abs(t) < std::abs(best)) best = t;
+        }
+      if (!std::isnan(best)) edge.push_back(base + n * best);
+    }
+    if (edge.size() < 6) return;
+    cv::Vec4f line;
+    std::vector<cv::Point2f> pts(edge.begin(), edge.end());
+    cv::fitLine(pts, line, cv::DIST_L2, 0, 0.001, 0.001);
+    lines[e] = cv::Vec4d(line[0], line[1], line[2], line[3]);
+  }
+  std::vector<cv::Point2d> refined(4);
+  for (int i = 0; i < 4; ++i) {
+    // Corner i lies on edge i - 1 (from corner i - 1 to i) and edge i (from i to i + 1).
+    const cv::Vec4d& l1 = lines[(i + 3) % 4];
+    const cv::Vec4d& l2 = lines[i];
+    const double det = l1[0] * (-l2[1]) - l1[1] * (-l2[0]);
+    if (std::abs(det) < 1e-6) return;
+    const double rx = l2[2] - l1[2], ry = l2[3] - l1[3];
+    const double s1 = (rx * (-l2[1]) - ry * (-l2[0])) / det;
+    refined[i] = cv::Point2d(l1[2] + s1 * l1[0], l1[3] + s1 * l1[1]);
+    if (cv::norm(refined[i] - p[i]) > cell / 2) return;  // not the corner AprilTag found
+  }
+  p = refined;
+}
+
+}  // namespace
+
+TrackResult TagTracker::track(const cv::Mat& image) const {
+  const Impl& m = *impl_;
+  TrackResult r;
+  if (image.empty() || image.cols != m.camera.width || image.rows != m.camera.height)
+    throw std::invalid_argument("tracker: image is " + std::to_string(image.cols) + " x " +
+                                std::to_string(image.rows) + ", the camera " +
+                                std::to_string(m.camera.width) + " x " + std::to_string(m.camera.height));
+  cv::Mat grey;
+  if (image.type() == CV_8UC1) grey = image.isContinuous() ? image : image.clone();
+  else if (image.type() == CV_8UC3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  else throw std::invalid_argument("tracker: image must be 8-bit grey or BGR");
+
+  // Debian's libapriltag exports no image constructor: wrap our buffer.
+  image_u8_t im{grey.cols, grey.rows, static_cast<int32_t>(grey.step[0]), grey.data};
+  zarray_t* detections = apriltag_detector_detect(m.detector, &im);
+  const apriltag_detection_t* best = nullptr;
+  for (int i = 0; i < zarray_size(detections); ++i) {
+    apriltag_detection_t* d = nullptr;
+    zarray_get(detections, i, &d);
+    if (d->id != m.settings.tag_id) {
+      ++r.other_tags;
+      continue;
+    }
+    if (d->hamming > m.settings.max_hamming || d->decision_margin < m.settings.min_decision_margin)
+      continue;
+    if (best == nullptr || d->decision_margin > best->decision_margin) best = d;
+  }
+  if (best == nullptr) {
+    r.status = TrackStatus::kLost;
+    r.reason = "tag " + std::to_string(m.settings.tag_id) + " not found" +
+               (r.other_tags ? " (" + std::to_string(r.other_tags) + " other tags in view)" : "");
+    apriltag_detections_destroy(detections);
+    return r;
+  }
+  r.has_corners = true;
+  r.decision_margin = best->decision_margin;
+  std::vector<cv::Point2d> pixels(4);
+  for (int i = 0; i < 4; ++i) {
+    // AprilTag's corner i wraps counter-clockwise from the tag's bottom left as the tag image is
+    // drawn: the same order as the object points. AprilTag puts pixel centres at +0.5 (a pixel
+    // covers [i, i + 1)); OpenCV at the integers.
+    pixels[i] = cv::Point2d(best->p[i][0] - 0.5, best->p[i][1] - 0.5);
+    r.corners[i] = Eigen::Vector2d(pixels[i].x, pixels[i].y);
+  }
+  apriltag_detections_destroy(detections);
+  if (m.settings.refine_corners) refine_corners(grey, &pixels);
+  for (int i = 0; i < 4; ++i) r.corners[i] = Eigen::Vector2d(pixels[i].x, pixels[i].y);
+
+  std::vector<cv::Mat> rvecs, tvecs;
+  cv::Mat errors;
+  const int n = cv::solvePnPGeneric(m.object_points, pixels, m.K, m.dist, rvecs, tvecs, false,
+                                    cv::SOLVEPNP_IPPE_SQUARE, cv::noArray(), cv::noArray(), errors);
+  if (n < 1) {
+    r.status = TrackStatus::kRejected;
+    r.reason = "no pose fits the tag's corners";
+    return r;
+  }
+  Eigen::Isometry3d X = pose_from(rvecs[0], tvecs[0]);
+  const double e0 = errors.at<double>(0);
+  r.reprojection_px = e0;
+  r.ambiguity_ratio = INFINITY;
+  if (n > 1) {
+    const Eigen::Isometry3d X1 = pose_from(rvecs[1], tvecs[1]);
+    const double e1 = errors.at<double>(1);
+    const Eigen::Quaterniond q0(X.linear()), q1(X1.linear());
+    const double separation = q0.angularDistance(q1);
+    r.ambiguity_ratio = e1 / std::max(e0, 1e-12);
+    if (r.ambiguity_ratio < m.settings.min_ambiguity_ratio) {
+      if (separation > m.settings.max_flip_separation) {
+        r.status = TrackStatus::kAmbiguous;
+        r.reason = "two poses " + std::to_string(separation * 180 / M_PI) +
+                   " degrees apart fit the corners almost equally (" + std::to_string(e0) +
+                   " and " + std::to_string(e1) + " px)";
+        return r;
+      }
+      X.linear() = q0.slerp(0.5, q1).toRotationMatrix();
+      X.translation() = 0.5 * (X.translation() + X1.translation());
+      r.rotation_uncertainty = separation / 2;
+    }
+  }
+  if (!(e0 <= m.settings.max_reprojection_px)) {
+    r.status = TrackStatus::kRejected;
+    r.reason = "the pose reprojects the corners " + std::to_string(e0) + " px off";
+    return r;
+  }
+  r.status = TrackStatus::kOk;
+  r.X_CT = X;
+  r.X_CP = X * m.settings.X_TP;
+  return r;
+}
+
+}  // namespace ijpf::hal

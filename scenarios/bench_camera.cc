@@ -1,0 +1,114 @@
+// `ijpf bench camera`: the in-palm camera's cost per frame on the twin, render (OSMesa, llvmpipe)
+// and track (AprilTag + pose) timed apart, over random exploratory moves of a grasped object
+// (physics between frames, not timed). For one core: LP_NUM_THREADS=1 taskset -c 0 ijpf bench camera.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "ijpf/filter/io.h"
+#include "ijpf/filter/rng.h"
+#include "ijpf/hal/tracker.h"
+#include "ijpf/sim/grasp.h"
+#include "ijpf/sim/renderer.h"
+
+namespace ijpf::cli {
+namespace {
+
+struct CameraOptions {
+  std::string hand = "urdf/model_o.urdf";
+  std::string object = "yellow_cylinder";
+  int frames = 300;
+  double pixel_noise = 2.0;
+  int supersampling = 2;
+  uint64_t seed = 1;
+  std::string out;
+};
+
+int bench_camera(const CameraOptions& o) {
+  const sim::HandModel model = sim::load_hand_model(o.hand);
+  const std::string dir = o.hand.substr(0, o.hand.find_last_of('/') + 1);
+  const sim::ObjectModel object = sim::load_object_model(dir + "objects/" + o.object + ".urdf");
+  sim::HandWorld world(model, sim::WorldSettings{});
+  const sim::GraspResult g = sim::establish_grasp(world, object, sim::default_placement(object));
+  if (!g.ok) {
+    std::cerr << "ijpf bench camera: " << o.object << ": " << g.failure << "\n";
+    return 1;
+  }
+  const hal::CameraIntrinsics cam;
+  hal::TrackerSettings ts;
+  ts.tag_id = object.tag_id;
+  ts.tag_size = object.tag_size;
+  ts.X_TP = object.X_TP;
+  const hal::TagTracker tracker(cam, ts);
+  sim::Renderer renderer(o.seed, o.supersampling);
+  sim::ImageEffects fx;
+  fx.pixel_noise = o.pixel_noise;
+  const Eigen::Isometry3d X_PC = sim::palm_camera_pose(world);
+  filter::Rng rng(o.seed);
+  std::vector<double> render_ms, track_ms;
+  int found = 0;
+  using clock = std::chrono::steady_clock;
+  for (int k = 0; k < o.frames; ++k) {
+    for (int t = 0; t < 3; ++t)
+      world.set_servo_goal(t, g.servo_goals[t] + 0.02 * (2 * rng.uniform() - 1));
+    world.step(33);
+    const auto t0 = clock::now();
+    const cv::Mat img = renderer.render(sim::twin_scene(world, false), X_PC, cam, fx);
+    const auto t1 = clock::now();
+    found += tracker.track(img).ok();
+    const auto t2 = clock::now();
+    render_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    track_ms.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return s / v.size();
+  };
+  const double r = mean(render_ms), t = mean(track_ms);
+  nlohmann::json j;
+  j["object"] = o.object;
+  j["width"] = cam.width;
+  j["height"] = cam.height;
+  j["supersampling"] = o.supersampling;
+  j["pixel_noise"] = o.pixel_noise;
+  j["frames"] = o.frames;
+  j["tag_found"] = found;
+  j["render_ms_mean"] = std::round(r * 1000) / 1000;
+  j["render_ms_median"] = std::round(median(render_ms) * 1000) / 1000;
+  j["track_ms_mean"] = std::round(t * 1000) / 1000;
+  j["track_ms_median"] = std::round(median(track_ms) * 1000) / 1000;
+  j["fps"] = std::round(1000.0 / (r + t) * 10) / 10;
+  if (!o.out.empty()) filter::write_file_atomically(o.out, j.dump(2) + "\n");
+  std::cout << j.dump() << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+void add_bench_camera(CLI::App& bench, Run* run) {
+  CLI::App* c = bench.add_subcommand(
+      "camera", "Render and track the in-palm camera on the twin: milliseconds per frame");
+  auto o = std::make_shared<CameraOptions>();
+  c->add_option("--hand", o->hand, "Hand description")->check(CLI::ExistingFile)->capture_default_str();
+  c->add_option("--object", o->object, "Object (name in urdf/objects/)")->capture_default_str();
+  c->add_option("--frames", o->frames, "Frames")->check(CLI::Range(1, 1000000))->capture_default_str();
+  c->add_option("--pixel-noise", o->pixel_noise, "Pixel noise std, grey levels")
+      ->check(CLI::Range(0.0, 100.0))->capture_default_str();
+  c->add_option("--supersampling", o->supersampling, "Supersampling factor")
+      ->check(CLI::Range(1, 4))->capture_default_str();
+  c->add_option("--seed", o->seed, "Seed of the moves and the noise")->capture_default_str();
+  c->add_option("--out", o->out, "Also write the JSON here");
+  c->callback([run, o] { *run = [o] { return bench_camera(*o); }; });
+}
+
+}  // namespace ijpf::cli

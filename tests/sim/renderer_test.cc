@@ -1,0 +1,148 @@
+// The renderer (issue 4): its projection is the pinhole of hal::CameraIntrinsics exactly, and a
+// tag drawn at a known pose is tracked to that pose. Label sim (OSMesa rendering).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "ijpf/hal/tracker.h"
+#include "ijpf/sim/renderer.h"
+
+namespace ijpf::sim {
+namespace {
+
+// A disc parallel to the image plane projects to a circle centred on the projection of the
+// disc's centre, whatever its place in the image: its image centroid must land there.
+TEST(Renderer, ProjectsLikeThePinholeModel) {
+  hal::CameraIntrinsics cam;
+  cam.cx = 321.25;  // off-centre principal point, to catch a swapped or mirrored convention
+  cam.cy = 236.75;
+  cam.fx = 500.0;
+  cam.fy = 480.0;
+  Renderer renderer(1, 2);
+  const Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0, 0, 0.1), Eigen::Vector3d(0.03, -0.02, 0.12),
+                                  Eigen::Vector3d(-0.04, 0.025, 0.09), Eigen::Vector3d(0.05, 0.04, 0.15)}) {
+    Drawable disc;
+    disc.kind = Drawable::Kind::kCylinder;
+    disc.X_WS.translation() = p;
+    disc.size = Eigen::Vector3d(0.0015, 0.0015, 1e-6);
+    disc.rgb = Eigen::Vector3f(1, 1, 1);
+    const cv::Mat bgr = renderer.render({disc}, X_WC, cam);
+    cv::Mat grey, f;
+    cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+    // The disc against the uniform background, weighted by what it adds (antialiased edges
+    // carry their coverage). Small, so that the shading across it (light at the camera) shifts
+    // the centroid by under 0.01 px.
+    grey.convertTo(f, CV_64F);
+    const double background = f.at<double>(0, 0);
+    f = cv::max(f - background, 0.0);
+    const cv::Moments mo = cv::moments(f);
+    const Eigen::Vector2d centroid(mo.m10 / mo.m00, mo.m01 / mo.m00);
+    const Eigen::Vector2d expected = cam.project(p);
+    EXPECT_LT((centroid - expected).norm(), 0.05) << "disc at " << p.transpose() << ": centroid "
+                                                  << centroid.transpose() << ", pinhole "
+                                                  << expected.transpose();
+    // And its radius in pixels is fx r / z.
+    const double inside = f.at<double>(static_cast<int>(std::lround(expected.y())),
+                                       static_cast<int>(std::lround(expected.x())));
+    EXPECT_NEAR(std::sqrt(mo.m00 / inside / M_PI), std::sqrt(cam.fx * cam.fy) * 0.0015 / p.z(), 0.15);
+  }
+}
+
+// Random tag poses in the working volume: 60 to 150 mm in front of the camera, anywhere the whole
+// tag is in view, tilted up to 35 degrees. Returns the camera-frame pose of the tag.
+Eigen::Isometry3d random_tag_pose(std::mt19937_64& gen, const hal::CameraIntrinsics& cam,
+                                  double tag_size) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (;;) {
+    const double z = 0.06 + 0.09 * u(gen);
+    const double x = (2 * u(gen) - 1) * 0.5 * z * cam.width / cam.fx * 0.8;
+    const double y = (2 * u(gen) - 1) * 0.5 * z * cam.height / cam.fy * 0.8;
+    // Tilt: the tag's normal within 35 degrees of facing the camera, any spin about it.
+    const double tilt = std::acos(1 - u(gen) * (1 - std::cos(35 * M_PI / 180)));
+    const double azimuth = 2 * M_PI * u(gen), spin = 2 * M_PI * u(gen);
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = (Eigen::AngleAxisd(azimuth, Eigen::Vector3d::UnitZ()) *
+                  Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitX()) *
+                  Eigen::AngleAxisd(-azimuth, Eigen::Vector3d::UnitZ()) *
+                  Eigen::AngleAxisd(spin, Eigen::Vector3d::UnitZ()))
+                     .toRotationMatrix();
+    X.translation() = Eigen::Vector3d(x, y, z);
+    bool inside = true;
+    const double h = 0.5 * tag_size * 10 / 8;
+    for (const Eigen::Vector3d& c : {Eigen::Vector3d(-h, -h, 0), Eigen::Vector3d(h, -h, 0),
+                                    Eigen::Vector3d(h, h, 0), Eigen::Vector3d(-h, h, 0)}) {
+      const Eigen::Vector2d px = cam.project(X * c);
+      inside = inside && px.x() > 2 && px.y() > 2 && px.x() < cam.width - 3 && px.y() < cam.height - 3;
+    }
+    if (inside) return X;
+  }
+}
+
+double percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(std::min<double>(v.size() - 1, std::floor(p * v.size())))];
+}
+
+// Issue 4, acceptance 1: 200 seeded poses with pixel noise on (2 grey levels, as a webcam in
+// good light): median error at most 0.1 mm and 0.2 degrees, 95th percentile at most 0.3 mm and
+// 1 degree, and no flipped pose accepted.
+TEST(Tracker, AccurateOnRenderedTagsWithNoise) {
+  const hal::CameraIntrinsics cam;
+  hal::TrackerSettings ts;
+  ts.tag_id = 3;
+  ts.tag_size = 0.02;
+  const hal::TagTracker tracker(cam, ts);
+  Renderer renderer(7, 2);
+  ImageEffects fx;
+  fx.pixel_noise = 2.0;
+  std::mt19937_64 gen(2026);
+  std::vector<double> pos_mm, rot_deg;
+  int found = 0, ambiguous = 0, flipped = 0;
+  for (int k = 0; k < 200; ++k) {
+    const Eigen::Isometry3d X_CT = random_tag_pose(gen, cam, ts.tag_size);
+    // The tag on a white card slightly larger than its border, as printed.
+    Drawable card;
+    card.kind = Drawable::Kind::kBox;
+    card.X_WS = X_CT * Eigen::Translation3d(0, 0, 0.0005);
+    card.size = Eigen::Vector3d(0.03, 0.03, 0.0008);
+    card.rgb = Eigen::Vector3f(0.9f, 0.9f, 0.9f);
+    Drawable tag;
+    tag.kind = Drawable::Kind::kTag;
+    tag.X_WS = X_CT;
+    tag.size = Eigen::Vector3d::Constant(ts.tag_size);
+    tag.tag_id = ts.tag_id;
+    const cv::Mat img = renderer.render({card, tag}, Eigen::Isometry3d::Identity(), cam, fx);
+    const hal::TrackResult r = tracker.track(img);
+    if (r.status == hal::TrackStatus::kAmbiguous) ++ambiguous;
+    if (!r.ok()) {
+      std::printf("pose %d at %.0f mm, tilt %.0f deg: %s (%s)\n", k, 1e3 * X_CT.translation().z(),
+                  std::acos(X_CT.linear()(2, 2)) * 180 / M_PI, hal::to_string(r.status), r.reason.c_str());
+      continue;
+    }
+    ++found;
+    const double e_pos = 1e3 * (r.X_CT.translation() - X_CT.translation()).norm();
+    const double e_rot = Eigen::AngleAxisd(X_CT.linear().transpose() * r.X_CT.linear()).angle() * 180 / M_PI;
+    if (e_rot > 5.0) ++flipped;
+    pos_mm.push_back(e_pos);
+    rot_deg.push_back(e_rot);
+  }
+  ASSERT_GT(found, 0);
+  const double pm = percentile(pos_mm, 0.5), p95 = percentile(pos_mm, 0.95);
+  const double rm = percentile(rot_deg, 0.5), r95 = percentile(rot_deg, 0.95);
+  std::printf("tracked %d of 200 (%d ambiguous): position median %.3f mm, p95 %.3f mm; rotation "
+              "median %.3f deg, p95 %.3f deg; %d flipped\n",
+              found, ambiguous, pm, p95, rm, r95, flipped);
+  EXPECT_EQ(flipped, 0);
+  EXPECT_GE(found, 190);
+  EXPECT_LE(pm, 0.1);
+  EXPECT_LE(p95, 0.3);
+  EXPECT_LE(rm, 0.2);
+  EXPECT_LE(r95, 1.0);
+}
+
+}  // namespace
+}  // namespace ijpf::sim
