@@ -31,6 +31,7 @@ endif()
 install(TARGETS ijpf_options EXPORT ijpfTargets)
 
 add_subdirectory(filter)
+add_subdirectory(control)
 add_subdirectory(hal)
 add_subdirectory(sim)
 add_subdirectory(scenarios)

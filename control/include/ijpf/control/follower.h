@@ -1,0 +1,77 @@
+// Algorithm 2 of the paper: move the POM through a list of waypoints with the estimated inverse
+// Jacobian, u_t = J^+ chi_delta (equation 10), until it is within a tolerance of each waypoint.
+// No Bullet, OpenCV or serial code: the same follower runs on the twin and on the real hand.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ijpf/control/path.h"
+
+namespace ijpf::control {
+
+struct FollowerSettings {
+  double tolerance = 1e-3;          // m; the paper's 1 mm waypoint tolerance
+  int max_steps_per_waypoint = 50;  // then the waypoint is given up (counted, not reached)
+  // Largest actuator change in one step (rad): a larger u is scaled down as a whole, so its
+  // direction (what J^+ asked for) is kept.
+  double max_actuator_step = 0.02;
+  // With the tag lost, hold still for up to this many steps (waiting for it to come back),
+  // then stop with kTagLost.
+  int max_lost_steps = 25;
+};
+
+enum class FollowStatus {
+  kMoving,     // an actuator change to apply
+  kReached,    // the current waypoint was reached this step (the change moves to the next)
+  kWaiting,    // the tag is lost: hold still
+  kDone,       // every waypoint handled
+  kTagLost,    // lost for longer than max_lost_steps: stopped
+};
+const char* to_string(FollowStatus s);
+
+struct FollowStep {
+  FollowStatus status = FollowStatus::kMoving;
+  Eigen::VectorXd du;         // actuator change to apply now (zero when holding or done)
+  int waypoint = 0;           // index of the waypoint aimed at
+  Eigen::Vector3d goal = Eigen::Vector3d::Zero();  // that waypoint (m, camera frame)
+};
+
+// The outcome of one waypoint, for the metrics.
+struct WaypointResult {
+  int index = 0;
+  bool reached = false;
+  int steps = 0;
+  Eigen::Vector3d goal = Eigen::Vector3d::Zero();
+  Eigen::Vector3d pom = Eigen::Vector3d::Zero();  // where the POM was when it ended
+};
+
+class PathFollower {
+ public:
+  // jinv: actuators x pose dims (3: position; 6: position then rotation, whose rotation columns
+  // are given a zero rotation change: the orientation is not steered). `waypoints` are absolute
+  // (camera frame), the first the first goal. Throws std::invalid_argument on bad shapes or NaN.
+  PathFollower(const Eigen::MatrixXd& jinv, Path waypoints, const FollowerSettings& settings);
+
+  // One control step from the POM position measured now (nullopt: the tag is lost).
+  FollowStep step(const std::optional<Eigen::Vector3d>& pom);
+
+  bool done() const { return index_ >= static_cast<int>(waypoints_.size()) || stopped_; }
+  int waypoints_reached() const;
+  const std::vector<WaypointResult>& results() const { return results_; }
+  const Path& waypoints() const { return waypoints_; }
+  // The actuator change J^+ asks for to move the POM by `delta` (m), before the step limit.
+  Eigen::VectorXd command(const Eigen::Vector3d& delta) const;
+
+ private:
+  Eigen::MatrixXd jinv_position_;
+  Path waypoints_;
+  FollowerSettings s_;
+  int index_ = 0, steps_ = 0, lost_ = 0;
+  bool stopped_ = false;
+  std::vector<WaypointResult> results_;
+};
+
+}  // namespace ijpf::control

@@ -1,0 +1,98 @@
+#include "ijpf/control/follower.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace ijpf::control {
+
+const char* to_string(FollowStatus s) {
+  switch (s) {
+    case FollowStatus::kMoving: return "moving";
+    case FollowStatus::kReached: return "reached";
+    case FollowStatus::kWaiting: return "waiting";
+    case FollowStatus::kDone: return "done";
+    case FollowStatus::kTagLost: return "tag_lost";
+  }
+  return "?";
+}
+
+PathFollower::PathFollower(const Eigen::MatrixXd& jinv, Path waypoints, const FollowerSettings& s)
+    : waypoints_(std::move(waypoints)), s_(s) {
+  if (jinv.cols() != 3 && jinv.cols() != 6)
+    throw std::invalid_argument("follower: J^+ must have 3 or 6 columns (pose dims); got " +
+                                std::to_string(jinv.cols()));
+  if (jinv.rows() < 1) throw std::invalid_argument("follower: J^+ has no actuator rows");
+  if (!jinv.allFinite()) throw std::invalid_argument("follower: J^+ is not finite");
+  if (waypoints_.empty()) throw std::invalid_argument("follower: no waypoints");
+  for (const auto& w : waypoints_)
+    if (!w.allFinite()) throw std::invalid_argument("follower: a waypoint is not finite");
+  if (!(s.tolerance > 0)) throw std::invalid_argument("follower: tolerance must be > 0");
+  if (s.max_steps_per_waypoint < 1) throw std::invalid_argument("follower: max_steps_per_waypoint must be >= 1");
+  if (!(s.max_actuator_step > 0)) throw std::invalid_argument("follower: max_actuator_step must be > 0");
+  if (s.max_lost_steps < 0) throw std::invalid_argument("follower: max_lost_steps must be >= 0");
+  jinv_position_ = jinv.leftCols(3);
+}
+
+Eigen::VectorXd PathFollower::command(const Eigen::Vector3d& delta) const {
+  return jinv_position_ * delta;  // equation 10
+}
+
+int PathFollower::waypoints_reached() const {
+  int n = 0;
+  for (const auto& r : results_) n += r.reached;
+  return n;
+}
+
+FollowStep PathFollower::step(const std::optional<Eigen::Vector3d>& pom) {
+  FollowStep out;
+  out.du = Eigen::VectorXd::Zero(jinv_position_.rows());
+  if (done()) {
+    out.status = stopped_ ? FollowStatus::kTagLost : FollowStatus::kDone;
+    out.waypoint = std::min<int>(index_, static_cast<int>(waypoints_.size()) - 1);
+    out.goal = waypoints_[out.waypoint];
+    return out;
+  }
+  out.waypoint = index_;
+  out.goal = waypoints_[index_];
+  if (!pom || !pom->allFinite()) {
+    // Algorithm 2 samples the POM every step; without it, hold still and wait.
+    if (++lost_ > s_.max_lost_steps) {
+      stopped_ = true;
+      out.status = FollowStatus::kTagLost;
+    } else {
+      out.status = FollowStatus::kWaiting;
+    }
+    return out;
+  }
+  lost_ = 0;
+  // Line 2 of Algorithm 2: within the tolerance, on to the next waypoint (possibly several in one
+  // step when they are closer together than the tolerance).
+  while (index_ < static_cast<int>(waypoints_.size()) &&
+         ((waypoints_[index_] - *pom).norm() <= s_.tolerance || steps_ >= s_.max_steps_per_waypoint)) {
+    WaypointResult r;
+    r.index = index_;
+    r.reached = (waypoints_[index_] - *pom).norm() <= s_.tolerance;
+    r.steps = steps_;
+    r.goal = waypoints_[index_];
+    r.pom = *pom;
+    results_.push_back(r);
+    ++index_;
+    steps_ = 0;
+    out.status = FollowStatus::kReached;
+  }
+  if (done()) {
+    out.status = FollowStatus::kDone;
+    return out;
+  }
+  out.waypoint = index_;
+  out.goal = waypoints_[index_];
+  Eigen::VectorXd du = command(out.goal - *pom);
+  const double largest = du.cwiseAbs().maxCoeff();
+  if (largest > s_.max_actuator_step) du *= s_.max_actuator_step / largest;
+  out.du = du;
+  if (out.status != FollowStatus::kReached) out.status = FollowStatus::kMoving;
+  ++steps_;
+  return out;
+}
+
+}  // namespace ijpf::control

@@ -1,0 +1,137 @@
+// Algorithm 2 (issue 5) on a linear hand-object system p = p0 + J u, where what the follower
+// should do is known exactly: with J^+ = J^-1 one step reaches a waypoint in reach, with
+// J^+ = a J^-1 the error shrinks by (1 - a) a step.
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <cmath>
+
+#include "ijpf/control/follower.h"
+#include "ijpf/control/metrics.h"
+
+namespace ijpf::control {
+namespace {
+
+const Eigen::Matrix3d kJ = (Eigen::Matrix3d() << 0.016, -0.004, 0.002,   // m per rad
+                                                 0.003, 0.012, -0.005,
+                                                 -0.002, 0.004, 0.010).finished();
+
+struct Plant {
+  Eigen::Vector3d p0 = Eigen::Vector3d(0.001, -0.002, 0.08);
+  Eigen::Vector3d u = Eigen::Vector3d::Zero();
+  Eigen::Vector3d pom() const { return p0 + kJ * u; }
+};
+
+TEST(Follower, ExactInverseReachesEachWaypointInOneStep) {
+  Plant plant;
+  Path wp = {plant.pom() + Eigen::Vector3d(0.002, 0, 0), plant.pom() + Eigen::Vector3d(0.002, 0.002, 0)};
+  FollowerSettings s;
+  s.tolerance = 1e-6;
+  s.max_actuator_step = 1.0;  // no clamp here
+  PathFollower f(kJ.inverse(), wp, s);
+  int steps = 0;
+  while (!f.done()) {
+    const FollowStep st = f.step(plant.pom());
+    plant.u += st.du;
+    ++steps;
+  }
+  // One move per waypoint, plus the final step that finds the last one reached.
+  EXPECT_EQ(steps, 3);
+  EXPECT_EQ(f.waypoints_reached(), 2);
+  EXPECT_LT((plant.pom() - wp.back()).norm(), 1e-12);
+}
+
+TEST(Follower, ScaledInverseConvergesGeometrically) {
+  // J^+ = 0.6 J^-1: the error is multiplied by 0.4 each step. From 3 mm to under 0.1 mm takes
+  // ceil(log(0.1 / 3) / log(0.4)) = 4 moves.
+  Plant plant;
+  const Eigen::Vector3d goal = plant.pom() + Eigen::Vector3d(0.0, 0.003, 0.0);
+  FollowerSettings s;
+  s.tolerance = 1e-4;
+  s.max_actuator_step = 1.0;
+  PathFollower f(0.6 * kJ.inverse(), {goal}, s);
+  int moves = 0;
+  for (;;) {
+    const FollowStep st = f.step(plant.pom());
+    if (st.status == FollowStatus::kDone) break;
+    plant.u += st.du;
+    ++moves;
+  }
+  EXPECT_EQ(moves, static_cast<int>(std::ceil(std::log(0.1 / 3) / std::log(0.4))));
+}
+
+TEST(Follower, LargeMovesAreScaledDownKeepingTheirDirection) {
+  Plant plant;
+  const Eigen::Vector3d goal = plant.pom() + Eigen::Vector3d(0.01, 0.0, 0.0);
+  FollowerSettings s;
+  s.max_actuator_step = 0.02;
+  PathFollower f(kJ.inverse(), {goal}, s);
+  const FollowStep st = f.step(plant.pom());
+  const Eigen::Vector3d full = kJ.inverse() * (goal - plant.pom());
+  EXPECT_NEAR(st.du.cwiseAbs().maxCoeff(), 0.02, 1e-15);
+  EXPECT_LT((st.du.normalized() - full.normalized()).norm(), 1e-12);
+}
+
+TEST(Follower, HoldsStillWhileTheTagIsLostThenResumesOrStops) {
+  Plant plant;
+  FollowerSettings s;
+  s.max_lost_steps = 3;
+  PathFollower f(kJ.inverse(), {plant.pom() + Eigen::Vector3d(0.003, 0, 0)}, s);
+  for (int k = 0; k < 3; ++k) {
+    const FollowStep st = f.step(std::nullopt);
+    EXPECT_EQ(st.status, FollowStatus::kWaiting);
+    EXPECT_EQ(st.du.norm(), 0.0);
+  }
+  EXPECT_EQ(f.step(plant.pom()).status, FollowStatus::kMoving);  // back: resumes
+  for (int k = 0; k < 3; ++k) f.step(std::nullopt);
+  EXPECT_EQ(f.step(std::nullopt).status, FollowStatus::kTagLost);
+  EXPECT_TRUE(f.done());
+  EXPECT_EQ(f.step(plant.pom()).status, FollowStatus::kTagLost);  // stays stopped
+}
+
+TEST(Follower, GivesUpAWaypointAfterItsStepsAndSaysSo) {
+  Plant plant;
+  FollowerSettings s;
+  s.max_steps_per_waypoint = 5;
+  // A J^+ that moves nothing: no waypoint can be reached.
+  PathFollower f(Eigen::Matrix3d::Zero(), {plant.pom() + Eigen::Vector3d(0.003, 0, 0)}, s);
+  int steps = 0;
+  while (!f.done()) f.step(plant.pom()), ++steps;
+  EXPECT_EQ(steps, 6);
+  ASSERT_EQ(f.results().size(), 1u);
+  EXPECT_FALSE(f.results()[0].reached);
+  EXPECT_EQ(f.waypoints_reached(), 0);
+}
+
+TEST(Follower, BadInputIsAnError) {
+  EXPECT_THROW(PathFollower(Eigen::MatrixXd::Zero(3, 4), {Eigen::Vector3d::Zero()}, {}), std::invalid_argument);
+  Eigen::Matrix3d nan = kJ.inverse();
+  nan(1, 1) = NAN;
+  EXPECT_THROW(PathFollower(nan, {Eigen::Vector3d::Zero()}, {}), std::invalid_argument);
+  EXPECT_THROW(PathFollower(kJ.inverse(), {}, {}), std::invalid_argument);
+  // A six-column J^+ steers the position with its first three columns.
+  Eigen::MatrixXd six = Eigen::MatrixXd::Random(3, 6);
+  PathFollower f6(six, {Eigen::Vector3d(0.001, 0, 0)}, {});
+  EXPECT_TRUE(f6.command(Eigen::Vector3d(1, 2, 3)).isApprox(six.leftCols(3) * Eigen::Vector3d(1, 2, 3)));
+}
+
+TEST(Metrics, SummariesAndPathErrorFromGeometry) {
+  const Summary s = summarize({1, 2, 3, 4});
+  EXPECT_DOUBLE_EQ(s.mean, 2.5);
+  EXPECT_DOUBLE_EQ(s.std, std::sqrt(1.25));
+  EXPECT_DOUBLE_EQ(s.max, 4);
+  PathMetrics m({{0, 0, 0}, {0.01, 0, 0}});
+  m.add_step({0.004, 0, 0}, {0.005, 0.001, 0});   // 1 mm off the line
+  m.add_step({0.010, 0, 0}, {0.007, -0.003, 0});  // 3 mm off
+  EXPECT_NEAR(m.path_error().mean, 0.002, 1e-15);
+  EXPECT_NEAR(m.path_error().max, 0.003, 1e-15);
+  EXPECT_NEAR(m.stepwise(0).mean, 0.002, 1e-15);  // |0.004-0.005|, |0.010-0.007|
+  EXPECT_NEAR(m.stepwise(1).mean, 0.002, 1e-15);
+  WaypointResult a, b;
+  a.goal = {0, 0, 0}, a.pom = {0.0003, 0.0004, 0};
+  b.goal = {0, 0, 0}, b.pom = {0, 0, 0.001};
+  EXPECT_NEAR(PathMetrics::waypoint_error({a, b}).mean, 0.00075, 1e-15);
+}
+
+}  // namespace
+}  // namespace ijpf::control
