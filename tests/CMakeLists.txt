@@ -35,7 +35,7 @@ target_link_libraries(ijpf_sim_tests PRIVATE ijpf::sim ijpf::filter GTest::gtest
 gtest_discover_tests(ijpf_sim_tests PROPERTIES LABELS sim DISCOVERY_TIMEOUT 60)
 
 # The renderer and the tracker on rendered images (label sim: OSMesa).
-add_executable(ijpf_camera_tests sim/renderer_test.cc sim/twin_camera_test.cc sim/video_test.cc)
+add_executable(ijpf_camera_tests sim/renderer_test.cc sim/sim_hand_test.cc sim/twin_camera_test.cc sim/video_test.cc)
 target_compile_definitions(ijpf_camera_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(ijpf_camera_tests PRIVATE ijpf::sim ijpf::hal ijpf::filter opencv_imgproc opencv_videoio GTest::gtest_main ijpf_options)
 gtest_discover_tests(ijpf_camera_tests PROPERTIES LABELS sim DISCOVERY_TIMEOUT 60)

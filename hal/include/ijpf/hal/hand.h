@@ -1,0 +1,62 @@
+// The hand as the filter loop and the controller see it, in the manner of ros2_control's
+// hardware interface: configure, activate, deactivate; read (actuator positions and a camera
+// frame, timestamped), write (actuator goals). Every call returns a Status; nothing throws for
+// what the hardware does. The backends (the twin in sim/, the Dynamixel bus in hal/) implement
+// it; `--hal sim|dynamixel` picks one at run time.
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "ijpf/hal/camera.h"
+
+namespace ijpf::hal {
+
+struct Status {
+  enum class Code {
+    kOk,
+    kNotConfigured,  // a call out of lifecycle order
+    kNotActive,
+    kBadInput,       // a goal with NaN or the wrong size
+    kFailed,         // the backend could not do it (no grasp, no port, no servo)
+    kTimeout,        // a device did not answer in time
+    kHardwareError,  // a device reported a fault (overload, overheating, voltage)
+  };
+  Code code = Code::kOk;
+  std::string message;  // what and which: one line for a person
+  bool ok() const { return code == Code::kOk; }
+  static Status Ok() { return {}; }
+  static Status Error(Code c, std::string m) { return {c, std::move(m)}; }
+};
+const char* to_string(Status::Code c);
+
+struct HandReading {
+  Eigen::VectorXd positions;  // finger actuators, servo rad, as the encoders report them
+  double stamp = 0.0;         // s, the backend's clock (simulated time for the twin)
+};
+
+struct CameraFrame {
+  cv::Mat image;       // BGR
+  double stamp = 0.0;  // s, same clock as the reading
+};
+
+class Hand {
+ public:
+  virtual ~Hand() = default;
+  virtual std::string name() const = 0;
+  // Number of finger actuators (the abduction is held by the backend, not commanded here).
+  virtual int actuators() const = 0;
+  virtual const CameraIntrinsics& camera() const = 0;
+
+  virtual Status configure() = 0;   // find the hardware, read its settings; no motion
+  virtual Status activate() = 0;    // torque on, hold the present position
+  virtual Status deactivate() = 0;  // torque off; safe to call twice
+  // The present actuator positions and, if `frame` is given, the latest camera frame.
+  virtual Status read(HandReading* reading, CameraFrame* frame) = 0;
+  // Actuator goals (servo rad), clamped by the backend to its limits; the backend moves toward
+  // them for one control period.
+  virtual Status write(const Eigen::VectorXd& goals) = 0;
+};
+
+}  // namespace ijpf::hal

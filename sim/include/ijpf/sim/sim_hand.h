@@ -1,0 +1,60 @@
+// The twin behind hal::Hand: the Bullet world with one grasped object, its servos (quantized
+// goals and encoders), and the rendered in-palm camera. configure() loads the descriptions and
+// establishes the grasp; each write() advances simulated time by one control period.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+
+#include "ijpf/hal/hand.h"
+#include "ijpf/sim/hand_world.h"
+#include "ijpf/sim/renderer.h"
+
+namespace ijpf::sim {
+
+struct SimHandSettings {
+  std::string hand_urdf = "urdf/model_o.urdf";
+  std::string object_urdf;
+  WorldSettings world;
+  ImageEffects image;             // realism of the camera (pixel noise, blur, light)
+  hal::CameraIntrinsics camera;
+  std::uint64_t seed = 1;         // the pixel noise
+  double control_period = 0.12;   // s of simulated time per write()
+  double goal_range = 0.6;        // rad: goals are clamped to the grasp's goals +- this
+};
+
+class SimHand : public hal::Hand {
+ public:
+  explicit SimHand(SimHandSettings settings);
+  ~SimHand() override;
+
+  std::string name() const override { return "sim"; }
+  int actuators() const override { return 3; }
+  const hal::CameraIntrinsics& camera() const override { return settings_.camera; }
+
+  hal::Status configure() override;
+  hal::Status activate() override;
+  hal::Status deactivate() override;
+  hal::Status read(hal::HandReading* reading, hal::CameraFrame* frame) override;
+  hal::Status write(const Eigen::VectorXd& goals) override;
+
+  // Ground truth, for tests and metrics only (the loop never sees it): the POM in the camera
+  // frame, and the world itself.
+  Eigen::Isometry3d true_pom_in_camera() const;
+  const HandWorld& world() const;
+  const ObjectModel& object() const;
+  // An outside view of the hand for videos.
+  cv::Mat render_outside();
+
+ private:
+  SimHandSettings settings_;
+  std::unique_ptr<HandModel> model_;
+  std::unique_ptr<ObjectModel> object_;
+  std::unique_ptr<HandWorld> world_;
+  std::unique_ptr<Renderer> renderer_;
+  Eigen::VectorXd grasp_goals_;
+  bool active_ = false;
+};
+
+}  // namespace ijpf::sim

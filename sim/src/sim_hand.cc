@@ -1,0 +1,79 @@
+#include "ijpf/sim/sim_hand.h"
+
+#include <cmath>
+#include <exception>
+
+#include "ijpf/sim/grasp.h"
+
+namespace ijpf::sim {
+
+using hal::Status;
+
+SimHand::SimHand(SimHandSettings settings) : settings_(std::move(settings)) {}
+SimHand::~SimHand() = default;
+
+Status SimHand::configure() {
+  try {
+    settings_.camera.validate();
+    model_ = std::make_unique<HandModel>(load_hand_model(settings_.hand_urdf));
+    object_ = std::make_unique<ObjectModel>(load_object_model(settings_.object_urdf));
+    world_ = std::make_unique<HandWorld>(*model_, settings_.world);
+    renderer_ = std::make_unique<Renderer>(settings_.seed);
+  } catch (const std::exception& e) {
+    return Status::Error(Status::Code::kFailed, e.what());
+  }
+  const GraspResult g = establish_grasp(*world_, *object_, default_placement(*object_));
+  if (!g.ok) return Status::Error(Status::Code::kFailed, object_->name + ": no grasp: " + g.failure);
+  grasp_goals_ = Eigen::Map<const Eigen::VectorXd>(g.servo_goals.data(), g.servo_goals.size());
+  return Status::Ok();
+}
+
+Status SimHand::activate() {
+  if (!world_) return Status::Error(Status::Code::kNotConfigured, "sim: activate before configure");
+  active_ = true;
+  return Status::Ok();
+}
+
+Status SimHand::deactivate() {
+  active_ = false;
+  return Status::Ok();
+}
+
+Status SimHand::read(hal::HandReading* reading, hal::CameraFrame* frame) {
+  if (!world_) return Status::Error(Status::Code::kNotConfigured, "sim: read before configure");
+  if (reading) {
+    reading->positions.resize(actuators());
+    for (int t = 0; t < actuators(); ++t) reading->positions[t] = world_->servo_present(t);
+    reading->stamp = world_->time();
+  }
+  if (frame) {
+    frame->image = renderer_->render(twin_scene(*world_, false), palm_camera_pose(*world_),
+                                     settings_.camera, settings_.image);
+    frame->stamp = world_->time();
+  }
+  return Status::Ok();
+}
+
+Status SimHand::write(const Eigen::VectorXd& goals) {
+  if (!world_) return Status::Error(Status::Code::kNotConfigured, "sim: write before configure");
+  if (!active_) return Status::Error(Status::Code::kNotActive, "sim: write while not active");
+  if (goals.size() != actuators() || !goals.allFinite())
+    return Status::Error(Status::Code::kBadInput, "sim: goals must be " + std::to_string(actuators()) +
+                                                      " finite servo angles");
+  for (int t = 0; t < actuators(); ++t)
+    world_->set_servo_goal(t, std::clamp(goals[t], grasp_goals_[t] - settings_.goal_range,
+                                         grasp_goals_[t] + settings_.goal_range));
+  world_->step(static_cast<int>(std::lround(settings_.control_period / world_->time_step())));
+  return Status::Ok();
+}
+
+Eigen::Isometry3d SimHand::true_pom_in_camera() const {
+  return palm_camera_pose(*world_).inverse() * world_->pom_pose();
+}
+const HandWorld& SimHand::world() const { return *world_; }
+const ObjectModel& SimHand::object() const { return *object_; }
+cv::Mat SimHand::render_outside() {
+  return renderer_->render(twin_scene(*world_, true), outside_camera_pose(), settings_.camera, {});
+}
+
+}  // namespace ijpf::sim
