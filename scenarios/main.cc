@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   ijpf::cli::Run run;
   ijpf::cli::add_bench(app, &run);
+  ijpf::cli::add_prior(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
