@@ -4,6 +4,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.2 REQUIRED)
 # Command line of `ijpf`: CLI11, header-only, subcommands and --help for free.
 find_package(CLI11 REQUIRED)
+# Scenario files: yaml-cpp, Debian's YAML library for C++ (validated key by key in scenarios/).
+find_package(yaml-cpp REQUIRED)
 # Threads of the particle filter: OpenMP (libgomp ships with GCC).
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 

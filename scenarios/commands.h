@@ -12,6 +12,8 @@ using Run = std::function<int()>;
 void add_bench(CLI::App& app, Run* run);
 // `ijpf bench twin`, under the bench subcommand.
 void add_bench_twin(CLI::App& bench, Run* run);
+// `ijpf run`: a scenario end to end.
+void add_run(CLI::App& app, Run* run);
 // `ijpf prior`: the prior of inverse Jacobians from the kinematic model (section III-C).
 void add_prior(CLI::App& app, Run* run);
 // `ijpf bench camera`, under the bench subcommand.

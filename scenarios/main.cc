@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   ijpf::cli::Run run;
   ijpf::cli::add_bench(app, &run);
   ijpf::cli::add_prior(app, &run);
+  ijpf::cli::add_run(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,5 +1,6 @@
 #include "ijpf/sim/sim_hand.h"
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 
@@ -60,9 +61,13 @@ Status SimHand::write(const Eigen::VectorXd& goals) {
   if (goals.size() != actuators() || !goals.allFinite())
     return Status::Error(Status::Code::kBadInput, "sim: goals must be " + std::to_string(actuators()) +
                                                       " finite servo angles");
-  for (int t = 0; t < actuators(); ++t)
-    world_->set_servo_goal(t, std::clamp(goals[t], grasp_goals_[t] - settings_.goal_range,
-                                         grasp_goals_[t] + settings_.goal_range));
+  const double count = 2 * M_PI / settings_.world.servo.counts_per_rev;
+  for (int t = 0; t < actuators(); ++t) {
+    double g = std::clamp(goals[t], grasp_goals_[t] - settings_.goal_range, grasp_goals_[t] + settings_.goal_range);
+    // A servo's deadband: a goal this close to where it is does not move it.
+    if (std::abs(g - world_->servo_present(t)) <= settings_.deadband_ticks * count) g = world_->servo_present(t);
+    world_->set_servo_goal(t, g);
+  }
   world_->step(static_cast<int>(std::lround(settings_.control_period / world_->time_step())));
   return Status::Ok();
 }

@@ -22,6 +22,7 @@ struct SimHandSettings {
   std::uint64_t seed = 1;         // the pixel noise
   double control_period = 0.12;   // s of simulated time per write()
   double goal_range = 0.6;        // rad: goals are clamped to the grasp's goals +- this
+  int deadband_ticks = 0;         // a goal within this many counts of the present position is not moved to
 };
 
 class SimHand : public hal::Hand {

@@ -1,0 +1,177 @@
+#include "scenario.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <set>
+
+namespace ijpf::cli {
+namespace {
+
+struct Reader {
+  const std::string& file;
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw ScenarioError(file + ": " + key + ": " + what);
+  }
+  double number(const YAML::Node& n, const std::string& key, double lo, double hi) const {
+    double v = 0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, "expected a number; got '" + (n.IsScalar() ? n.Scalar() : std::string("a ") + (n.IsMap() ? "map" : "list")) + "'");
+    }
+    if (!std::isfinite(v) || v < lo || v > hi)
+      fail(key, "must be between " + std::to_string(lo) + " and " + std::to_string(hi) + "; got " + n.Scalar());
+    return v;
+  }
+  int integer(const YAML::Node& n, const std::string& key, int lo, int hi) const {
+    const double v = number(n, key, lo, hi);
+    if (v != std::floor(v)) fail(key, "expected a whole number; got " + n.Scalar());
+    return static_cast<int>(v);
+  }
+  std::string text(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar()) fail(key, "expected text");
+    return n.Scalar();
+  }
+  std::string one_of(const YAML::Node& n, const std::string& key, const std::set<std::string>& allowed) const {
+    const std::string v = text(n, key);
+    if (!allowed.count(v)) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      fail(key, "expected one of " + list + "; got '" + v + "'");
+    }
+    return v;
+  }
+};
+
+using Handler = std::function<void(const YAML::Node&, const std::string&)>;
+
+void section(const Reader& r, const YAML::Node& node, const std::string& prefix,
+             const std::map<std::string, Handler>& keys) {
+  if (!node.IsMap()) r.fail(prefix, "expected a map of keys");
+  for (const auto& kv : node) {
+    const std::string k = kv.first.as<std::string>();
+    const std::string full = prefix.empty() ? k : prefix + "." + k;
+    const auto it = keys.find(k);
+    if (it == keys.end()) {
+      std::string known;
+      for (const auto& [name, h] : keys) known += (known.empty() ? "" : ", ") + name;
+      r.fail(full, "unknown key (known here: " + known + ")");
+    }
+    it->second(kv.second, full);
+  }
+}
+
+void apply_set(YAML::Node root, const std::string& set, const std::string& file) {
+  const std::size_t eq = set.find('=');
+  if (eq == std::string::npos || eq == 0) throw ScenarioError(file + ": --set '" + set + "': expected key=value");
+  const std::string key = set.substr(0, eq);
+  YAML::Node value;
+  try {
+    value = YAML::Load(set.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(file + ": --set " + key + ": " + e.what());
+  }
+  std::vector<std::string> parts;
+  for (std::size_t s = 0, d; s <= key.size(); s = d + 1) {
+    d = key.find('.', s);
+    if (d == std::string::npos) d = key.size();
+    parts.push_back(key.substr(s, d - s));
+  }
+  std::vector<YAML::Node> chain{root};
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node child = chain.back()[parts[i]];
+    if (!child.IsDefined() || child.IsNull()) {
+      chain.back()[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      child = chain.back()[parts[i]];
+    }
+    chain.push_back(child);
+  }
+  chain.back()[parts.back()] = value;
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets) {
+  Scenario s;
+  s.source = path;
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw ScenarioError(path + ": cannot open the scenario file");
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(path + ": not valid YAML: " + e.what());
+  }
+  if (!root.IsMap()) throw ScenarioError(path + ": a scenario is a map of keys");
+  for (const auto& set : sets) apply_set(root, set, path);
+  const Reader r{path};
+  bool have_object = false, have_path = false;
+  section(r, root, "", {
+      {"name", [&](auto& n, auto& k) { s.name = r.text(n, k); }},
+      {"hand", [&](auto& n, auto& k) { s.hand = r.text(n, k); }},
+      {"object", [&](auto& n, auto& k) { s.object = r.text(n, k); have_object = true; }},
+      {"prior", [&](auto& n, auto& k) { s.prior = r.text(n, k); }},
+      {"seed", [&](auto& n, auto& k) { s.seed = static_cast<std::uint64_t>(r.number(n, k, 0, 9.0e15)); }},
+      {"pom", [&](auto& n, auto& k) {
+         section(r, n, k, {{"tag_id", [&](auto& m, auto& q) { s.tag_id = r.integer(m, q, 0, 586); }},
+                           {"tag_size_mm", [&](auto& m, auto& q) { s.tag_size_mm = r.number(m, q, 1, 200); }}});
+       }},
+      {"filter", [&](auto& n, auto& k) {
+         section(r, n, k, {
+             {"estimator", [&](auto& m, auto& q) { s.estimator = r.one_of(m, q, {"particle", "paper", "posterior"}); }},
+             {"particles", [&](auto& m, auto& q) { s.particles = r.integer(m, q, 10, 10000000); }},
+             {"explore_rad", [&](auto& m, auto& q) { s.explore_rad = r.number(m, q, 0.003, 0.2); }},
+             {"sigma", [&](auto& m, auto& q) { s.sigma = r.number(m, q, 1e-5, 1.0); }},
+             {"epsilon", [&](auto& m, auto& q) { s.epsilon = r.number(m, q, 1e-6, 10); }},
+             {"max_iterations", [&](auto& m, auto& q) { s.max_iterations = r.integer(m, q, 1, 1000); }},
+             {"held_out", [&](auto& m, auto& q) { s.held_out = r.integer(m, q, 0, 100); }},
+         });
+       }},
+      {"control", [&](auto& n, auto& k) {
+         section(r, n, k, {
+             {"tolerance_mm", [&](auto& m, auto& q) { s.tolerance_mm = r.number(m, q, 0.01, 20); }},
+             {"max_steps_per_waypoint", [&](auto& m, auto& q) { s.max_steps_per_waypoint = r.integer(m, q, 1, 10000); }},
+             {"max_step_rad", [&](auto& m, auto& q) { s.max_step_rad = r.number(m, q, 0.0005, 0.5); }},
+             {"spacing_mm", [&](auto& m, auto& q) { s.spacing_mm = r.number(m, q, 0.05, 50); }},
+             {"period_s", [&](auto& m, auto& q) { s.period_s = r.number(m, q, 0.005, 5); }},
+         });
+       }},
+      {"path", [&](auto& n, auto& k) {
+         have_path = true;
+         section(r, n, k, {
+             {"kind", [&](auto& m, auto& q) { s.path_kind = r.one_of(m, q, {"text", "letter", "heart", "star", "brush", "csv"}); }},
+             {"text", [&](auto& m, auto& q) { s.text = r.text(m, q); }},
+             {"height_mm", [&](auto& m, auto& q) { s.height_mm = r.number(m, q, 0.1, 100); }},
+             {"width_mm", [&](auto& m, auto& q) { s.width_mm = r.number(m, q, 0.1, 100); }},
+             {"size_mm", [&](auto& m, auto& q) { s.size_mm = r.number(m, q, 0.1, 100); }},
+             {"tips", [&](auto& m, auto& q) { s.tips = r.integer(m, q, 3, 50); }},
+             {"length_mm", [&](auto& m, auto& q) { s.length_mm = r.number(m, q, 0.1, 100); }},
+             {"pitch_mm", [&](auto& m, auto& q) { s.pitch_mm = r.number(m, q, 0, 100); }},
+             {"strokes", [&](auto& m, auto& q) { s.strokes = r.integer(m, q, 1, 100); }},
+             {"file", [&](auto& m, auto& q) { s.csv = r.text(m, q); }},
+         });
+       }},
+      {"realism", [&](auto& n, auto& k) {
+         section(r, n, k, {
+             {"pixel_noise", [&](auto& m, auto& q) { s.pixel_noise = r.number(m, q, 0, 50); }},
+             {"blur", [&](auto& m, auto& q) { s.blur = r.number(m, q, 0, 10); }},
+             {"light", [&](auto& m, auto& q) { s.light = r.number(m, q, 0.05, 3); }},
+             {"servo_ticks_per_rev", [&](auto& m, auto& q) { s.servo_ticks_per_rev = r.number(m, q, 16, 1 << 20); }},
+             {"deadband_ticks", [&](auto& m, auto& q) { s.deadband_ticks = r.integer(m, q, 0, 100); }},
+         });
+       }},
+  });
+  if (s.name.empty()) r.fail("name", "missing");
+  if (!have_object) r.fail("object", "missing: the object URDF");
+  if (!have_path || s.path_kind.empty()) r.fail("path.kind", "missing: text, heart, star, brush or csv");
+  if (s.path_kind == "letter") s.path_kind = "text";
+  if (s.path_kind == "text" && s.text.empty()) r.fail("path.text", "missing for a text path");
+  if (s.path_kind == "csv" && s.csv.empty()) r.fail("path.file", "missing for a csv path");
+  if (s.path_kind == "heart" && s.width_mm == 0) s.width_mm = s.height_mm;
+  return s;
+}
+
+}  // namespace ijpf::cli

@@ -1,0 +1,67 @@
+// Scenario files (YAML): one experiment, validated key by key. An unknown key or a bad value is
+// a ScenarioError whose one-line message names the file and the key; `ijpf run` exits with 2.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace ijpf::cli {
+
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Scenario {
+  std::string source;  // the file
+  std::string name;
+  std::string hand = "urdf/model_o.urdf";
+  std::string object;  // object URDF
+  std::string prior = "data/model_o_prior.json";
+  int tag_id = -1;            // pom.tag_id: checked against the object's tag when given
+  double tag_size_mm = -1;    // pom.tag_size_mm: likewise
+  std::uint64_t seed = 1;
+
+  // filter: the estimator (particle: the paper's method, the default particle filter;
+  // paper: Algorithm 1 exactly as printed; posterior: the exact linear-Gaussian posterior)
+  std::string estimator = "particle";
+  int particles = 10000;
+  double explore_rad = 0.02;   // each actuator's exploratory move, uniform in +-this
+  double sigma = 0.003;        // residual std, servo rad (equation 8)
+  double epsilon = 0.15;       // relative one-step prediction error for convergence
+  int max_iterations = 30;
+  int held_out = 3;            // moves kept back to report the estimate's prediction error
+
+  // control
+  double tolerance_mm = 1.0;
+  int max_steps_per_waypoint = 50;
+  double max_step_rad = 0.02;
+  double spacing_mm = 0.5;     // waypoint spacing along the path
+  double period_s = 0.12;      // control period (simulated seconds per step)
+
+  // path
+  std::string path_kind;       // text, heart, star, brush, csv
+  std::string text;
+  double height_mm = 10;       // text and heart
+  double width_mm = 0;         // heart
+  double size_mm = 10;         // star diameter
+  int tips = 5;
+  double length_mm = 8, pitch_mm = 1.5;  // brush
+  int strokes = 4;
+  std::string csv;
+
+  // realism
+  double pixel_noise = 2.0;
+  double blur = 0.0;
+  double light = 1.0;
+  double servo_ticks_per_rev = 4096;
+  int deadband_ticks = 0;
+};
+
+// Reads and validates; `sets` are "key=value" overrides (key with dots: filter.particles),
+// applied before validation.
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets = {});
+
+}  // namespace ijpf::cli
