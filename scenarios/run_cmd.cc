@@ -3,6 +3,7 @@
 // path.png and tracking.mp4 (../shared/design.md). The loop sees only hal::Hand and the tracker.
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -124,6 +125,7 @@ int run_scenario(const RunOptions& o) {
   hs.seed = sc.seed;
   hs.control_period = sc.period_s;
   hs.deadband_ticks = sc.deadband_ticks;
+  hs.goal_range = sc.range_rad + sc.explore_rad;
   auto sim_hand = std::make_unique<sim::SimHand>(hs);
   hal::Hand& hand = *sim_hand;
   say(sc.name + ": configuring the " + hand.name() + " hand (grasping " + sc.object + ")");
@@ -250,6 +252,7 @@ int run_scenario(const RunOptions& o) {
   csv << "step,time_s,goal_x_mm,goal_y_mm,goal_z_mm,pom_x_mm,pom_y_mm,pom_z_mm,true_x_mm,true_y_mm,true_z_mm,"
          "u_thumb,u_right,u_left,status\n";
   std::vector<Eigen::Vector3d> pom_path;
+  std::string abort_reason;
   int steps = 0;
   const int max_steps = static_cast<int>(waypoints.size()) * (sc.max_steps_per_waypoint + 1) + 100;
   while (!follower.done() && steps < max_steps) {
@@ -274,7 +277,20 @@ int run_scenario(const RunOptions& o) {
       video->write(both);
     }
     if (follower.done()) break;
+    // Safety: the POM far from every part of the goal path means the object slipped or fell;
+    // goals are kept within the range around the start that the backend allows.
+    if (now.pom && control::distance_to_path(waypoints, *now.pom) > sc.abort_mm * 1e-3) {
+      abort_reason = "the POM is " + std::to_string(1e3 * control::distance_to_path(waypoints, *now.pom)) +
+                     " mm from the goal path: the object slipped or fell";
+      say("stopping: " + abort_reason);
+      break;
+    }
+    if (st.status == control::FollowStatus::kTagLost) {
+      abort_reason = "the tag stayed lost";
+      break;
+    }
     goals += st.du;
+    for (int a = 0; a < 3; ++a) goals[a] = std::clamp(goals[a], home[a] - sc.range_rad, home[a] + sc.range_rad);
     if (hal::Status ws = hand.write(goals); !ws.ok()) throw std::runtime_error(ws.message);
     now = sense(&reading);
     ++steps;
@@ -312,6 +328,7 @@ int run_scenario(const RunOptions& o) {
   j["waypoints_reached"] = follower.waypoints_reached();
   j["waypoints_total"] = static_cast<int>(waypoints.size());
   j["control_steps"] = steps;
+  j["stopped"] = abort_reason.empty() ? nlohmann::json() : nlohmann::json(abort_reason);
   j["wall_time_s"] = std::round(wall * 10) / 10;
   j["sim_time_s"] = std::round(reading.stamp * 10) / 10;
   j["tracking"] = {{"frames", frames}, {"lost_frames", lost_frames},

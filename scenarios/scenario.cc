@@ -137,6 +137,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
              {"max_step_rad", [&](auto& m, auto& q) { s.max_step_rad = r.number(m, q, 0.0005, 0.5); }},
              {"spacing_mm", [&](auto& m, auto& q) { s.spacing_mm = r.number(m, q, 0.05, 50); }},
              {"period_s", [&](auto& m, auto& q) { s.period_s = r.number(m, q, 0.005, 5); }},
+             {"range_rad", [&](auto& m, auto& q) { s.range_rad = r.number(m, q, 0.01, 3); }},
+             {"abort_mm", [&](auto& m, auto& q) { s.abort_mm = r.number(m, q, 0.5, 100); }},
          });
        }},
       {"path", [&](auto& n, auto& k) {

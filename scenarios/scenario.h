@@ -40,6 +40,8 @@ struct Scenario {
   double max_step_rad = 0.02;
   double spacing_mm = 0.5;     // waypoint spacing along the path
   double period_s = 0.12;      // control period (simulated seconds per step)
+  double range_rad = 0.6;      // actuator goals stay within +-this of the start
+  double abort_mm = 5.0;       // stop when the POM is this far from the goal path
 
   // path
   std::string path_kind;       // text, heart, star, brush, csv

@@ -40,6 +40,19 @@ target_compile_definitions(ijpf_camera_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_
 target_link_libraries(ijpf_camera_tests PRIVATE ijpf::sim ijpf::hal ijpf::filter opencv_imgproc opencv_videoio GTest::gtest_main ijpf_options)
 gtest_discover_tests(ijpf_camera_tests PROPERTIES LABELS sim DISCOVERY_TIMEOUT 60)
 
+# Scenario files (unit) and a full scenario with its video (label scenario).
+add_executable(ijpf_scenario_file_tests scenario/scenario_file_test.cc)
+target_compile_definitions(ijpf_scenario_file_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(ijpf_scenario_file_tests PRIVATE ijpf_scenario GTest::gtest_main ijpf_options)
+gtest_discover_tests(ijpf_scenario_file_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+add_executable(ijpf_scenario_tests scenario/run_test.cc)
+target_compile_definitions(ijpf_scenario_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                       IJPF_BINARY="$<TARGET_FILE:ijpf>")
+target_link_libraries(ijpf_scenario_tests PRIVATE nlohmann_json::nlohmann_json opencv_videoio GTest::gtest_main ijpf_options)
+add_dependencies(ijpf_scenario_tests ijpf)
+gtest_discover_tests(ijpf_scenario_tests PROPERTIES LABELS scenario DISCOVERY_TIMEOUT 60)
+
 # The command line.
 add_test(NAME cli.bench_filter_json
          COMMAND ${CMAKE_COMMAND} -DIJPF=$<TARGET_FILE:ijpf> -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_filter.cmake)

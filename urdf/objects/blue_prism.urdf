@@ -19,7 +19,11 @@
   <!-- Torsional friction [EST] 0.3 mm: a hard plastic patch of about 0.4 mm radius (2/3 mu a).
        Higher values (2 mm) made the grasp stick and slip: Jacobians from +-0.01 and +-0.02 rad
        moves differed by 25 to 60% (twin sweep 2026-12-13). -->
-  <ijpf:contact friction="1.2" spinning_friction="0.0003"/>
+  <!-- Friction [EST] 2.2 against the pads (Bullet multiplies it with the pads' 1.0): the Model
+       O's fingertip pads are soft cast rubber on printed plastic. At 1.2 the grasps held still
+       but broke after 2 to 5 mm of travel under Algorithm 2 (a 5.4 mm heart: 31 of 121 waypoints);
+       at 2.2 the heart completes (twin sweep 2026-12-14). -->
+  <ijpf:contact friction="2.2" spinning_friction="0.0003"/>
   <!-- Tag frame as the AprilTag library reports it: x right, y down, z into the tag (here the
        object's own axes); the POM is the tag centre unless pom_xyz says otherwise. -->
   <ijpf:pom tag_family="tag36h11" tag_id="4" tag_size="0.02" tag_xyz="0 0 -0.025" tag_rpy="0 0 0"/>

@@ -1,0 +1,48 @@
+// A full scenario on the twin with its video (issue 5, acceptance 5; label scenario): the small
+// heart of Table II with the blue prism, run by the `ijpf` binary as a user would, from the
+// source tree. Every waypoint reached, metrics.json in the design doc's schema, path.csv and
+// path.png written, and tracking.mp4 readable with one frame per control step.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/videoio.hpp>
+
+namespace {
+
+TEST(Scenario, SmallHeartEndToEndWithVideo) {
+  const std::string out = ::testing::TempDir() + "ijpf_heart_small_" + std::to_string(getpid());
+  const std::string cmd = "cd " IJPF_SOURCE_DIR " && " IJPF_BINARY " run scenarios/heart_small.yaml --quiet --out " + out;
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream in(out + "/metrics.json");
+  ASSERT_TRUE(in) << out;
+  const nlohmann::json m = nlohmann::json::parse(in);
+  for (const char* key : {"scenario", "seed", "hal", "identification", "stepwise_error_mm", "waypoint_error_mm",
+                          "path_error_mm", "waypoint_spacing_mm", "waypoints_reached", "waypoints_total",
+                          "control_steps", "wall_time_s", "sim_time_s", "tracking"})
+    EXPECT_TRUE(m.contains(key)) << key;
+  for (const char* axis : {"x", "y", "z"}) {
+    EXPECT_TRUE(m["stepwise_error_mm"][axis].contains("mean"));
+    EXPECT_TRUE(m["stepwise_error_mm"][axis].contains("std"));
+  }
+  EXPECT_EQ(m["hal"], "sim");
+  EXPECT_EQ(m["waypoints_reached"], m["waypoints_total"]);
+  EXPECT_GT(m["waypoints_total"].get<int>(), 100);  // 5.4 x 5.2 mm at 0.5 mm spacing
+  EXPECT_LE(m["path_error_mm"]["mean"].get<double>(), 0.5);
+  EXPECT_EQ(m["tracking"]["lost_frames"], 0);
+  EXPECT_LE(m["tracking"]["pose_error_mm"]["max"].get<double>(), 0.3);
+  for (const char* f : {"path.csv", "path.png", "tracking.mp4"})
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+  cv::VideoCapture video(out + "/tracking.mp4");
+  ASSERT_TRUE(video.isOpened());
+  int frames = 0;
+  cv::Mat frame;
+  while (video.read(frame)) ++frames;
+  EXPECT_EQ(frames, m["control_steps"].get<int>() + 1);
+  std::filesystem::remove_all(out);
+}
+
+}  // namespace
