@@ -250,7 +250,7 @@ int run_scenario(const RunOptions& o) {
   }
   std::ostringstream csv;
   csv << "step,time_s,goal_x_mm,goal_y_mm,goal_z_mm,pom_x_mm,pom_y_mm,pom_z_mm,true_x_mm,true_y_mm,true_z_mm,"
-         "u_thumb,u_right,u_left,status\n";
+         "u_thumb,u_right,u_left,tension_thumb_n,tension_right_n,tension_left_n,status\n";
   std::vector<Eigen::Vector3d> pom_path;
   std::string abort_reason;
   int steps = 0;
@@ -262,12 +262,14 @@ int run_scenario(const RunOptions& o) {
       pom_path.push_back(*now.pom);
     }
     const Eigen::Vector3d truth = sim_hand->true_pom_in_camera().translation();
-    char line[512];
+    const sim::HandWorld& w = sim_hand->world();
+    char line[640];
     const Eigen::Vector3d g = 1e3 * st.goal, t = 1e3 * truth;
     const Eigen::Vector3d p = now.pom ? Eigen::Vector3d(1e3 * *now.pom) : Eigen::Vector3d::Constant(NAN);
-    std::snprintf(line, sizeof line, "%d,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%s\n", steps,
-                  now.stamp, g.x(), g.y(), g.z(), p.x(), p.y(), p.z(), t.x(), t.y(), t.z(), goals[0], goals[1],
-                  goals[2], control::to_string(st.status));
+    std::snprintf(line, sizeof line, "%d,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.2f,%.2f,%.2f,%s\n",
+                  steps, now.stamp, g.x(), g.y(), g.z(), p.x(), p.y(), p.z(), t.x(), t.y(), t.z(), goals[0],
+                  goals[1], goals[2], w.tendon_tension(0), w.tendon_tension(1), w.tendon_tension(2),
+                  control::to_string(st.status));
     csv << line;
     if (video) {
       cv::Mat palm = now.image.clone();
