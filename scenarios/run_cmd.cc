@@ -41,7 +41,18 @@ struct RunOptions {
   std::vector<std::string> sets;
   bool no_video = false;
   bool quiet = false;
+  bool identify_only = false;  // `ijpf identify`: Algorithm 1 only, writes jinv.json
 };
+
+nlohmann::json matrix_json(const Eigen::MatrixXd& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int i = 0; i < m.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    rows.push_back(row);
+  }
+  return rows;
+}
 
 double r3(double v) { return std::round(v * 1000) / 1000; }
 nlohmann::json summary_mm(const control::Summary& s, bool with_max) {
@@ -229,6 +240,28 @@ int run_scenario(const RunOptions& o) {
   say("identified J^+ in " + std::to_string(est->iterations()) + " moves (" +
       (est->converged() ? "converged" : "not converged") + "); held-out prediction error " + std::to_string(held_error));
 
+  if (o.identify_only) {
+    hand.deactivate();
+    nlohmann::json j;
+    j["scenario"] = sc.name;
+    j["seed"] = sc.seed;
+    j["hal"] = hand.name();
+    j["estimator"] = est->name();
+    j["iterations"] = est->iterations();
+    j["converged"] = est->converged();
+    j["prediction_error"] = std::isfinite(held_error) ? nlohmann::json(held_error) : nlohmann::json();
+    j["held_out_moves"] = static_cast<int>(held.size());
+    j["units"] = "actuator rad per POM m (x, y, z in the camera frame)";
+    j["actuators"] = prior.actuators;
+    j["jinv"] = matrix_json(jinv);
+    j["spread"] = matrix_json(est->spread());
+    filter::write_file_atomically(out + "/jinv.json", j.dump(2) + "\n");
+    say(out + "/jinv.json written");
+    std::cout << nlohmann::json{{"iterations", est->iterations()}, {"converged", est->converged()},
+                                {"prediction_error", j["prediction_error"]}}.dump() << std::endl;
+    return est->converged() ? 0 : 1;
+  }
+
   // Algorithm 2 along the path, from where identification began.
   goals = home;
   if (hal::Status st = hand.write(goals); !st.ok()) throw std::runtime_error(st.message);
@@ -344,15 +377,18 @@ int run_scenario(const RunOptions& o) {
 
 }  // namespace
 
-void add_run(CLI::App& app, Run* run) {
-  CLI::App* c = app.add_subcommand("run", "Run a scenario: self-identify, then move the POM along its path");
+void add_run_like(CLI::App& app, Run* run, bool identify_only) {
+  CLI::App* c = identify_only
+                    ? app.add_subcommand("identify", "Self-identify only (Algorithm 1): writes DIR/jinv.json")
+                    : app.add_subcommand("run", "Run a scenario: self-identify, then move the POM along its path");
   auto o = std::make_shared<RunOptions>();
+  o->identify_only = identify_only;
   c->add_option("scenario", o->scenario, "Scenario file (YAML)")->required();
   c->add_option("--hal", o->hal, "Backend: sim or dynamixel")->check(CLI::IsMember({"sim", "dynamixel"}))->capture_default_str();
   c->add_option("--out", o->out, "Output folder (default runs/<scenario>-<seed>/)");
   c->add_option("--seed", o->seed, "Seed (overrides the scenario's)");
   c->add_option("--set", o->sets, "Override a scenario key: key=value (e.g. filter.particles=2000)");
-  c->add_flag("--no-video", o->no_video, "Do not write tracking.mp4");
+  if (!identify_only) c->add_flag("--no-video", o->no_video, "Do not write tracking.mp4");
   c->add_flag("--quiet", o->quiet, "No progress on stderr");
   c->callback([run, o] {
     *run = [o] {
@@ -367,6 +403,11 @@ void add_run(CLI::App& app, Run* run) {
       }
     };
   });
+}
+
+void add_run(CLI::App& app, Run* run) {
+  add_run_like(app, run, false);
+  add_run_like(app, run, true);
 }
 
 }  // namespace ijpf::cli
