@@ -144,5 +144,56 @@ TEST(Tracker, AccurateOnRenderedTagsWithNoise) {
   EXPECT_LE(r95, 1.0);
 }
 
+// Where the flip is likely: a small tag (10 mm) far away (130 to 150 mm), tilted 3 to 25 degrees,
+// heavy noise (6 grey levels) and some blur. Whatever the tracker accepts must be the true pose,
+// not its mirror image: the rest are `ambiguous`, `rejected` or `lost`.
+TEST(Tracker, NeverAcceptsAFlippedPose) {
+  const hal::CameraIntrinsics cam;
+  hal::TrackerSettings ts;
+  ts.tag_id = 9;
+  ts.tag_size = 0.01;
+  const hal::TagTracker tracker(cam, ts);
+  Renderer renderer(21, 2);
+  ImageEffects fx;
+  fx.pixel_noise = 6.0;
+  fx.blur_sigma = 0.7;
+  std::mt19937_64 gen(77);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int accepted = 0, flipped = 0, ambiguous = 0, midpoints = 0;
+  double worst = 0;
+  for (int k = 0; k < 150; ++k) {
+    const double z = 0.13 + 0.02 * u(gen), tilt = (3 + 22 * u(gen)) * M_PI / 180;
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = (Eigen::AngleAxisd(2 * M_PI * u(gen), Eigen::Vector3d::UnitZ()) *
+                  Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitX()))
+                     .toRotationMatrix();
+    X.translation() = Eigen::Vector3d((u(gen) - 0.5) * 0.08, (u(gen) - 0.5) * 0.06, z);
+    Drawable card;
+    card.kind = Drawable::Kind::kBox;
+    card.X_WS = X * Eigen::Translation3d(0, 0, 0.0005);
+    card.size = Eigen::Vector3d(0.016, 0.016, 0.0008);
+    card.rgb = Eigen::Vector3f(0.9f, 0.9f, 0.9f);
+    Drawable tag;
+    tag.kind = Drawable::Kind::kTag;
+    tag.X_WS = X;
+    tag.size = Eigen::Vector3d::Constant(ts.tag_size);
+    tag.tag_id = ts.tag_id;
+    const hal::TrackResult r = tracker.track(renderer.render({card, tag}, Eigen::Isometry3d::Identity(), cam, fx));
+    ambiguous += r.status == hal::TrackStatus::kAmbiguous;
+    if (!r.ok()) continue;
+    ++accepted;
+    midpoints += r.rotation_uncertainty > 0;
+    // The mirror pose is about twice the tilt away from the truth; the midpoint of the two at
+    // most half their separation (<= 5 degrees).
+    const double e = Eigen::AngleAxisd(X.linear().transpose() * r.X_CT.linear()).angle() * 180 / M_PI;
+    worst = std::max(worst, e);
+    flipped += e > std::max(5.0, tilt * 180 / M_PI);
+  }
+  std::printf("accepted %d of 150 (%d as the midpoint of two), %d ambiguous, worst rotation error %.2f deg, "
+              "%d flipped\n", accepted, midpoints, ambiguous, worst, flipped);
+  EXPECT_EQ(flipped, 0);
+  EXPECT_GT(accepted, 100);
+}
+
 }  // namespace
 }  // namespace ijpf::sim
