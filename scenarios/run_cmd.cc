@@ -136,6 +136,7 @@ int run_scenario(const RunOptions& o) {
   hs.seed = sc.seed;
   hs.control_period = sc.period_s;
   hs.deadband_ticks = sc.deadband_ticks;
+  hs.grasp.holding_tension = sc.holding_tension_n;
   hs.goal_range = sc.range_rad + sc.explore_rad;
   auto sim_hand = std::make_unique<sim::SimHand>(hs);
   hal::Hand& hand = *sim_hand;

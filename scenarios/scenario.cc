@@ -156,6 +156,9 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
              {"file", [&](auto& m, auto& q) { s.csv = r.text(m, q); }},
          });
        }},
+      {"grasp", [&](auto& n, auto& k) {
+         section(r, n, k, {{"holding_tension_n", [&](auto& m, auto& q) { s.holding_tension_n = r.number(m, q, 1, 110); }}});
+       }},
       {"realism", [&](auto& n, auto& k) {
          section(r, n, k, {
              {"pixel_noise", [&](auto& m, auto& q) { s.pixel_noise = r.number(m, q, 0, 50); }},

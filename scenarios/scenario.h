@@ -54,6 +54,9 @@ struct Scenario {
   int strokes = 4;
   std::string csv;
 
+  // grasp
+  double holding_tension_n = 40.0;  // tendon tension at which each finger stops closing
+
   // realism
   double pixel_noise = 2.0;
   double blur = 0.0;

@@ -23,7 +23,7 @@ Status SimHand::configure() {
   } catch (const std::exception& e) {
     return Status::Error(Status::Code::kFailed, e.what());
   }
-  const GraspResult g = establish_grasp(*world_, *object_, default_placement(*object_));
+  const GraspResult g = establish_grasp(*world_, *object_, default_placement(*object_), settings_.grasp);
   if (!g.ok) return Status::Error(Status::Code::kFailed, object_->name + ": no grasp: " + g.failure);
   grasp_goals_ = Eigen::Map<const Eigen::VectorXd>(g.servo_goals.data(), g.servo_goals.size());
   return Status::Ok();

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "ijpf/hal/hand.h"
+#include "ijpf/sim/grasp.h"
 #include "ijpf/sim/hand_world.h"
 #include "ijpf/sim/renderer.h"
 
@@ -17,6 +18,7 @@ struct SimHandSettings {
   std::string hand_urdf = "urdf/model_o.urdf";
   std::string object_urdf;
   WorldSettings world;
+  GraspSettings grasp;            // how configure() closes the hand on the object
   ImageEffects image;             // realism of the camera (pixel noise, blur, light)
   hal::CameraIntrinsics camera;
   std::uint64_t seed = 1;         // the pixel noise
