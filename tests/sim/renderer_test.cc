@@ -82,6 +82,21 @@ Eigen::Isometry3d random_tag_pose(std::mt19937_64& gen, const hal::CameraIntrins
   }
 }
 
+// A tag at X_CT on a white card `card` wide (as printed: a white margin around its border).
+std::vector<Drawable> printed_tag(const Eigen::Isometry3d& X_CT, double tag_size, int id, double card) {
+  Drawable c;
+  c.kind = Drawable::Kind::kBox;
+  c.X_WS = X_CT * Eigen::Translation3d(0, 0, 0.0005);
+  c.size = Eigen::Vector3d(card, card, 0.0008);
+  c.rgb = Eigen::Vector3f(0.9f, 0.9f, 0.9f);
+  Drawable tag;
+  tag.kind = Drawable::Kind::kTag;
+  tag.X_WS = X_CT;
+  tag.size = Eigen::Vector3d::Constant(tag_size);
+  tag.tag_id = id;
+  return {c, tag};
+}
+
 double percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
   return v[static_cast<std::size_t>(std::min<double>(v.size() - 1, std::floor(p * v.size())))];
@@ -104,18 +119,8 @@ TEST(Tracker, AccurateOnRenderedTagsWithNoise) {
   int found = 0, ambiguous = 0, flipped = 0;
   for (int k = 0; k < 200; ++k) {
     const Eigen::Isometry3d X_CT = random_tag_pose(gen, cam, ts.tag_size);
-    // The tag on a white card slightly larger than its border, as printed.
-    Drawable card;
-    card.kind = Drawable::Kind::kBox;
-    card.X_WS = X_CT * Eigen::Translation3d(0, 0, 0.0005);
-    card.size = Eigen::Vector3d(0.03, 0.03, 0.0008);
-    card.rgb = Eigen::Vector3f(0.9f, 0.9f, 0.9f);
-    Drawable tag;
-    tag.kind = Drawable::Kind::kTag;
-    tag.X_WS = X_CT;
-    tag.size = Eigen::Vector3d::Constant(ts.tag_size);
-    tag.tag_id = ts.tag_id;
-    const cv::Mat img = renderer.render({card, tag}, Eigen::Isometry3d::Identity(), cam, fx);
+    const cv::Mat img = renderer.render(printed_tag(X_CT, ts.tag_size, ts.tag_id, 0.03),
+                                        Eigen::Isometry3d::Identity(), cam, fx);
     const hal::TrackResult r = tracker.track(img);
     if (r.status == hal::TrackStatus::kAmbiguous) ++ambiguous;
     if (!r.ok()) {
@@ -168,17 +173,8 @@ TEST(Tracker, NeverAcceptsAFlippedPose) {
                   Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitX()))
                      .toRotationMatrix();
     X.translation() = Eigen::Vector3d((u(gen) - 0.5) * 0.08, (u(gen) - 0.5) * 0.06, z);
-    Drawable card;
-    card.kind = Drawable::Kind::kBox;
-    card.X_WS = X * Eigen::Translation3d(0, 0, 0.0005);
-    card.size = Eigen::Vector3d(0.016, 0.016, 0.0008);
-    card.rgb = Eigen::Vector3f(0.9f, 0.9f, 0.9f);
-    Drawable tag;
-    tag.kind = Drawable::Kind::kTag;
-    tag.X_WS = X;
-    tag.size = Eigen::Vector3d::Constant(ts.tag_size);
-    tag.tag_id = ts.tag_id;
-    const hal::TrackResult r = tracker.track(renderer.render({card, tag}, Eigen::Isometry3d::Identity(), cam, fx));
+    const hal::TrackResult r = tracker.track(
+        renderer.render(printed_tag(X, ts.tag_size, ts.tag_id, 0.016), Eigen::Isometry3d::Identity(), cam, fx));
     ambiguous += r.status == hal::TrackStatus::kAmbiguous;
     if (!r.ok()) continue;
     ++accepted;
