@@ -1,7 +1,6 @@
 // `ijpf run SCENARIO.yaml`: self-identify the hand-object system (Algorithm 1 on the HAL), then
 // move the POM along the scenario's path (Algorithm 2), and write metrics.json, path.csv,
 // path.png and tracking.mp4 (../shared/design.md). The loop sees only hal::Hand and the tracker.
-#include <sys/stat.h>
 
 #include <algorithm>
 #include <chrono>

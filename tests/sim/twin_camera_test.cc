@@ -27,14 +27,27 @@ hal::TrackerSettings tracker_for(const ObjectModel& o) {
   return ts;
 }
 
+// The hand with one object grasped automatically, as the hold test of the twin issue starts.
+struct Grasped {
+  explicit Grasped(const std::string& name)
+      : model(load_hand_model(kUrdf)),
+        object(load_object_model(kObjects + name + ".urdf")),
+        world(model, WorldSettings{}),
+        grasp(establish_grasp(world, object, default_placement(object))) {}
+  HandModel model;
+  ObjectModel object;
+  HandWorld world;
+  GraspResult grasp;
+};
+
 class TwinCamera : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(TwinCamera, TracksThePomThroughTheHoldTest) {
-  const HandModel model = load_hand_model(kUrdf);
-  const ObjectModel object = load_object_model(kObjects + GetParam() + ".urdf");
-  HandWorld world(model, WorldSettings{});
-  const GraspResult g = establish_grasp(world, object, default_placement(object));
-  ASSERT_TRUE(g.ok) << g.failure;
+  Grasped h(GetParam());
+  ASSERT_TRUE(h.grasp.ok) << h.grasp.failure;
+  const ObjectModel& object = h.object;
+  HandWorld& world = h.world;
+  const GraspResult& g = h.grasp;
   const hal::CameraIntrinsics cam;
   const hal::TagTracker tracker(cam, tracker_for(object));
   Renderer renderer(11);
@@ -81,11 +94,10 @@ INSTANTIATE_TEST_SUITE_P(Objects, TwinCamera,
 // A finger over the tag: the tracker says so and reports no pose. Boxes the size of a distal
 // link hide a third, half and all of the tag at the grasp of the cylinder.
 TEST(TwinCameraOcclusion, AHiddenTagIsLostNotWrong) {
-  const HandModel model = load_hand_model(kUrdf);
-  const ObjectModel object = load_object_model(kObjects + "yellow_cylinder.urdf");
-  HandWorld world(model, WorldSettings{});
-  const GraspResult g = establish_grasp(world, object, default_placement(object));
-  ASSERT_TRUE(g.ok) << g.failure;
+  Grasped h("yellow_cylinder");
+  ASSERT_TRUE(h.grasp.ok) << h.grasp.failure;
+  const ObjectModel& object = h.object;
+  HandWorld& world = h.world;
   const hal::CameraIntrinsics cam;
   const hal::TagTracker tracker(cam, tracker_for(object));
   Renderer renderer(12);
