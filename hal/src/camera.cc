@@ -1,6 +1,8 @@
 #include "ijpf/hal/camera.h"
 
 #include <cmath>
+#include <filesystem>
+#include <opencv2/core.hpp>
 #include <stdexcept>
 
 namespace ijpf::hal {
@@ -28,6 +30,50 @@ void CameraIntrinsics::validate() const {
     throw std::invalid_argument("camera: cx and cy must be finite");
   for (double d : distortion)
     if (!std::isfinite(d)) throw std::invalid_argument("camera: distortion coefficients must be finite");
+}
+
+CameraIntrinsics load_calibration(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw std::invalid_argument(path + ": no such calibration file");
+  cv::FileStorage fs;
+  try {
+    fs.open(path, cv::FileStorage::READ);
+  } catch (const cv::Exception& e) {
+    throw std::invalid_argument(path + ": not an OpenCV calibration file (" + e.msg + ")");
+  }
+  if (!fs.isOpened()) throw std::invalid_argument(path + ": not an OpenCV calibration file");
+  auto need = [&](const char* key) {
+    cv::FileNode n = fs[key];
+    if (n.empty()) throw std::invalid_argument(path + ": " + key + ": missing");
+    return n;
+  };
+  CameraIntrinsics c;
+  cv::Mat k, d;
+  try {
+    need("image_width") >> c.width;
+    need("image_height") >> c.height;
+    need("camera_matrix") >> k;
+    need("distortion_coefficients") >> d;
+  } catch (const cv::Exception& e) {
+    throw std::invalid_argument(path + ": unreadable entry (" + e.msg + ")");
+  }
+  if (k.rows != 3 || k.cols != 3) throw std::invalid_argument(path + ": camera_matrix: expected 3 x 3");
+  k.convertTo(k, CV_64F);
+  c.fx = k.at<double>(0, 0);
+  c.fy = k.at<double>(1, 1);
+  c.cx = k.at<double>(0, 2);
+  c.cy = k.at<double>(1, 2);
+  if (!d.empty()) {
+    d.convertTo(d, CV_64F);
+    if (d.total() != 4 && d.total() != 5 && d.total() != 8 && d.total() != 12 && d.total() != 14)
+      throw std::invalid_argument(path + ": distortion_coefficients: expected 4, 5, 8, 12 or 14 values");
+    c.distortion.assign(d.begin<double>(), d.end<double>());
+  }
+  try {
+    c.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(path + ": " + e.what());
+  }
+  return c;
 }
 
 }  // namespace ijpf::hal

@@ -29,4 +29,10 @@ struct CameraIntrinsics {
   }
 };
 
+// The intrinsics in an OpenCV calibration file, the YAML or XML that OpenCV's calibration tools
+// (calibrateCamera, the interactive calibration app) write: camera_matrix (3 x 3),
+// distortion_coefficients, image_width, image_height. Throws std::invalid_argument naming the
+// file and the missing or bad entry.
+CameraIntrinsics load_calibration(const std::string& path);
+
 }  // namespace ijpf::hal

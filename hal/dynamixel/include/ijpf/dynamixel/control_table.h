@@ -1,0 +1,47 @@
+// The control-table entries ijpf uses, for the two servo families of the Model O
+// (ROBOTIS e-manual; ../shared/model-o.md). The emulator serves the same tables.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "ijpf/dynamixel/protocol.h"
+
+namespace ijpf::dynamixel {
+
+struct Entry {
+  std::uint16_t address = 0;
+  std::uint16_t size = 0;  // bytes; 0: the model has no such entry
+  bool ok() const { return size > 0; }
+};
+
+struct ServoModel {
+  std::string name;
+  Protocol protocol;
+  std::uint16_t model_number;
+  int counts_per_rev;      // encoder counts per revolution
+  double max_speed_rad_s;  // no load, 12 V
+  double velocity_unit_rpm;  // of the profile velocity / moving speed register
+  Entry model_number_entry, operating_mode, current_limit, max_position_limit, min_position_limit,
+      torque_enable, hardware_error_status, goal_current, profile_velocity, goal_position, present_position,
+      present_temperature, present_load, torque_limit, max_torque, cw_angle_limit, ccw_angle_limit, moving_speed;
+  // The first RAM address: EEPROM entries below it take writes only while torque is off.
+  std::uint16_t ram_start;
+  std::uint16_t table_size;
+};
+
+// XM430-W350-T/R (Protocol 2.0), model number 1020.
+const ServoModel& xm430_w350();
+// MX-28T/R (Protocol 1.0), model number 29.
+const ServoModel& mx28();
+// By name ("XM430-W350", "MX-28"); nullptr if unknown.
+const ServoModel* find_model(const std::string& name);
+
+// Hardware Error Status (XM430 address 70) bits, named and joined ("overload, overheating").
+std::string hardware_error_bits(std::uint8_t bits);
+namespace hw {
+constexpr std::uint8_t kInputVoltage = 0x01, kOverheating = 0x04, kMotorEncoder = 0x08,
+                       kElectricalShock = 0x10, kOverload = 0x20;
+}  // namespace hw
+
+}  // namespace ijpf::dynamixel

@@ -1,0 +1,120 @@
+// An emulated bus of Dynamixel servos on a pseudo-terminal: the backend opens the pty's slave
+// path as it would /dev/ttyUSB0 and speaks the real protocol to it. Each servo keeps its control
+// table (XM430-W350 on Protocol 2.0 or MX-28 on Protocol 1.0): EEPROM writes are refused while
+// torque is on, goals outside the position limits are refused, the present position moves toward
+// the goal at the profile velocity in real time, torque on takes the present position as goal.
+//
+// Faults, seeded: with probability fault_rate a request's answer is faulted (one of its replies
+// gets a flipped bit, is dropped, or comes late); servos can be made silent (never answer) or
+// given hardware error bits (the servo turns its torque off and sets the alert bit, as an XM430
+// does). A line set to another baud than the bus's hears nothing (a real UART would see framing
+// errors and garbage).
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "ijpf/dynamixel/control_table.h"
+#include "ijpf/dynamixel/protocol.h"
+
+namespace ijpf::dynamixel {
+
+struct EmulatorSettings {
+  std::string model = "XM430-W350";  // or "MX-28" (Protocol 1.0)
+  std::vector<int> ids = {1, 2, 3, 4};
+  int baud = 57600;
+  std::string link;                // a symlink to the pty's slave, if given
+  std::uint64_t seed = 1;
+  double fault_rate = 0.0;         // per request that asks for replies
+  bool fault_corrupt = true, fault_drop = true, fault_late = true;
+  double late_s = 0.05;            // how late a late reply is
+  std::vector<int> silent_ids;     // servos that take instructions but never answer
+  std::map<int, int> initial_positions;  // counts; default mid-range
+};
+
+struct EmulatedServo {
+  int id = 0;
+  bool torque = false;
+  double position = 0;         // counts, continuous
+  std::int64_t goal = 0;       // counts
+  std::uint8_t hardware_error = 0;
+  std::int64_t last_reported = -1;  // the present position in the last intact reply sent
+  std::uint64_t torque_on_count = 0, torque_off_count = 0;
+};
+
+struct EmulatorCounters {
+  std::uint64_t requests = 0;          // instruction packets taken
+  std::uint64_t replies = 0;           // status packets sent intact
+  std::uint64_t faulted_requests = 0;  // requests whose answer was faulted
+  std::uint64_t corrupted = 0, dropped = 0, late = 0;
+  std::uint64_t silent = 0;            // replies a silent servo did not send
+  std::uint64_t mismatched_baud_bytes = 0;  // heard while the line was at another baud
+  std::uint64_t bad_frames = 0;        // corrupt frames from the host
+};
+
+class ServoEmulator {
+ public:
+  // Opens the pty (and the link). Throws std::runtime_error naming what failed.
+  explicit ServoEmulator(EmulatorSettings settings);
+  ~ServoEmulator();
+  ServoEmulator(const ServoEmulator&) = delete;
+  ServoEmulator& operator=(const ServoEmulator&) = delete;
+
+  // The slave side, for the backend to open (the link if there is one).
+  std::string path() const;
+  const ServoModel& model() const { return *model_; }
+
+  // Serve requests until `stop` is set (the command's main loop), or in a thread of its own.
+  void serve(const std::atomic<bool>& stop);
+  void start();
+  void stop();
+
+  // From any thread.
+  std::vector<EmulatedServo> servos() const;
+  EmulatedServo servo(int id) const;
+  EmulatorCounters counters() const;
+  // A control-table entry of one servo, as the servo holds it.
+  std::uint32_t register_value(int id, std::uint16_t address, int size) const;
+  // Sets hardware error bits (hw::kOverload, ...) on a servo now: it turns its torque off.
+  void inject_hardware_error(int id, std::uint8_t bits);
+  // Changes the probability of a faulted answer (0 to stop faults).
+  void set_fault_rate(double rate);
+
+ private:
+  struct Servo;
+  struct Reply;
+  void poll_once(int timeout_ms);
+  void handle(const Packet& p);
+  void advance();
+  void reply(Servo& s, std::uint8_t error, const Bytes& params, std::int64_t position = -1);
+  void send_replies(const std::vector<Reply>& replies);
+  std::uint8_t write_table(Servo& s, std::uint16_t address, const Bytes& data);
+  Bytes read_table(Servo& s, std::uint16_t address, std::uint16_t length);
+  Servo* find(int id);
+  double uniform();
+
+  EmulatorSettings settings_;
+  const ServoModel* model_;
+  int master_ = -1, slave_ = -1;
+  std::string slave_path_;
+  std::unique_ptr<Parser> parser_;
+  std::vector<std::unique_ptr<Servo>> servos_;
+  mutable std::mutex mutex_;
+  EmulatorCounters counters_;
+  std::uint64_t rng_state_;
+  std::chrono::steady_clock::time_point last_advance_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+// "1,2,3,4" -> {1, 2, 3, 4}; throws std::invalid_argument naming the bad item.
+std::vector<int> parse_ids(const std::string& list);
+
+}  // namespace ijpf::dynamixel

@@ -1,0 +1,298 @@
+#include "ijpf/dynamixel/dynamixel_hand.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/videoio.hpp>
+#include <stdexcept>
+#include <thread>
+
+namespace ijpf::dynamixel {
+namespace {
+using hal::Status;
+using Code = hal::Status::Code;
+
+bool is_index(const std::string& s) { return !s.empty() && s.size() < 4 && std::all_of(s.begin(), s.end(), ::isdigit); }
+}  // namespace
+
+void HandConfig::validate() const {
+  auto bad = [&](const std::string& key, const std::string& what) { throw std::invalid_argument(source + ": " + key + ": " + what); };
+  const ServoModel* m = find_model(servo_model);
+  if (!m) bad("servo_model", "expected XM430-W350 or MX-28; got '" + servo_model + "'");
+  if (abduction_direction != 1 && abduction_direction != -1) bad("abduction.direction", "expected 1 or -1");
+  if (fingers.size() != 3) bad("fingers", "expected 3 finger servos (thumb, right, left); got " + std::to_string(fingers.size()));
+  std::vector<int> ids{abduction_id};
+  for (std::size_t i = 0; i < fingers.size(); ++i) {
+    const FingerServo& f = fingers[i];
+    const std::string k = "fingers[" + std::to_string(i) + "]";
+    if (f.id < 0 || f.id > 252) bad(k + ".id", "expected 0 to 252");
+    if (std::find(ids.begin(), ids.end(), f.id) != ids.end()) bad(k + ".id", "servo ID " + std::to_string(f.id) + " used twice");
+    ids.push_back(f.id);
+    if (f.direction != 1 && f.direction != -1) bad(k + ".direction", "expected 1 or -1");
+    if (f.open_count < 0 || f.open_count >= m->counts_per_rev) bad(k + ".open_count", "expected 0 to " + std::to_string(m->counts_per_rev - 1));
+    if (!(f.max_rad > 0)) bad(k + ".max_rad", "expected > 0");
+    const std::int64_t end = rad_to_counts(f, f.max_rad, m->counts_per_rev);
+    if (end < 0 || end >= m->counts_per_rev)
+      bad(k + ".max_rad", "the closed end lands at count " + std::to_string(end) + ", outside one turn (0 to " +
+                              std::to_string(m->counts_per_rev - 1) + ")");
+  }
+  if (m->protocol == Protocol::k2 && !(current_limit_ma > 0 && current_limit_ma <= 1193 * 2.69))
+    bad("limits.current_ma", "expected 0 to 3209 mA (XM430 Current Limit)");
+  if (m->protocol == Protocol::k1 && !(torque_limit > 0 && torque_limit <= 1)) bad("limits.torque_limit", "expected 0 to 1");
+  if (!camera.empty() && camera != "none" && calibration.empty())
+    bad("camera.calibration", "required with a camera (an OpenCV calibration file; see docs/lab-guide.md)");
+}
+
+double counts_to_rad(const FingerServo& f, std::int64_t count, int counts_per_rev) {
+  return f.direction * static_cast<double>(count - f.open_count) * 2 * M_PI / counts_per_rev;
+}
+
+std::int64_t rad_to_counts(const FingerServo& f, double u, int counts_per_rev) {
+  return f.open_count + f.direction * std::llround(u * counts_per_rev / (2 * M_PI));
+}
+
+DynamixelHand::DynamixelHand(HandConfig config, double control_period)
+    : config_(std::move(config)), control_period_(control_period) {
+  config_.validate();
+  model_ = find_model(config_.servo_model);
+}
+
+DynamixelHand::~DynamixelHand() { deactivate(); }
+
+double DynamixelHand::now() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+
+std::vector<std::uint8_t> DynamixelHand::all_ids() const {
+  std::vector<std::uint8_t> ids;
+  for (const FingerServo& f : config_.fingers) ids.push_back(static_cast<std::uint8_t>(f.id));
+  ids.push_back(static_cast<std::uint8_t>(config_.abduction_id));
+  return ids;
+}
+
+std::string DynamixelHand::servo_name(int id) const {
+  for (const FingerServo& f : config_.fingers)
+    if (f.id == id) return "servo " + std::to_string(id) + " (" + f.name + ")";
+  return "servo " + std::to_string(id) + " (abduction)";
+}
+
+const BusCounters& DynamixelHand::bus_counters() const {
+  static const BusCounters none;
+  return bus_ ? bus_->counters() : none;
+}
+
+hal::Status DynamixelHand::configure() {
+  t0_ = std::chrono::steady_clock::now();
+  try {
+    port_ = std::make_unique<SerialPort>(config_.port, config_.baud);
+  } catch (const SerialError& e) {
+    return Status::Error(Code::kFailed, e.what());
+  }
+  bus_ = std::make_unique<Bus>(port_.get(), model_->protocol, config_.bus);
+  // Every servo must answer a ping, be the configured model and report no hardware error.
+  int answered = 0;
+  std::string missing;
+  for (std::uint8_t id : all_ids()) {
+    std::uint16_t number = 0;
+    const Status st = bus_->ping(id, &number);
+    if (st.code == Code::kTimeout) {
+      missing += (missing.empty() ? "" : ", ") + servo_name(id);
+      continue;
+    }
+    ++answered;
+    if (!st.ok() && st.code != Code::kHardwareError) return fail(st);
+    if (number != model_->model_number)
+      return fail(Status::Error(Code::kFailed, config_.port + ": " + servo_name(id) + " is model number " + std::to_string(number) +
+                                                   ", but " + config_.source + " says " + model_->name + " (" +
+                                                   std::to_string(model_->model_number) + ")"));
+    if (model_->protocol == Protocol::k2) {
+      Bytes e;
+      const Status s2 = bus_->read(id, model_->hardware_error_status.address, 1, &e);
+      if (s2.code == Code::kTimeout || s2.code == Code::kFailed) return fail(s2);
+      if (e[0])
+        return fail(Status::Error(Code::kHardwareError, config_.port + ": " + servo_name(id) + " reports " + hardware_error_bits(e[0]) +
+                                                            " (Hardware Error Status " + std::to_string(e[0]) +
+                                                            "): check the load and supply, then power-cycle it"));
+    } else if (st.code == Code::kHardwareError) {
+      return fail(Status::Error(Code::kHardwareError, st.message));
+    }
+  }
+  if (!answered)
+    return fail(Status::Error(Code::kFailed, config_.port + ": no servo answered at " + std::to_string(config_.baud) +
+                                                 " baud: check the 12 V supply, the wiring, and that the servos' baud is " +
+                                                 std::to_string(config_.baud) + " (see docs/lab-guide.md)"));
+  if (!missing.empty())
+    return fail(Status::Error(Code::kFailed, config_.port + ": " + missing + " did not answer a ping (" + config_.source +
+                                                 " lists it; is its ID set?)"));
+  // The camera.
+  if (!config_.camera.empty() && config_.camera != "none") {
+    try {
+      intrinsics_ = hal::load_calibration(config_.calibration);
+    } catch (const std::invalid_argument& e) {
+      return fail(Status::Error(Code::kFailed, std::string("camera calibration: ") + e.what()));
+    }
+    capture_ = std::make_unique<cv::VideoCapture>();
+    const bool opened = is_index(config_.camera) ? capture_->open(std::stoi(config_.camera), cv::CAP_ANY)
+                                                 : capture_->open(config_.camera, cv::CAP_ANY);
+    if (!opened) return fail(Status::Error(Code::kFailed, "camera " + config_.camera + ": cannot open it"));
+    capture_->set(cv::CAP_PROP_FRAME_WIDTH, intrinsics_.width);
+    capture_->set(cv::CAP_PROP_FRAME_HEIGHT, intrinsics_.height);
+  }
+  configured_ = true;
+  return Status::Ok();
+}
+
+hal::Status DynamixelHand::fail(const hal::Status& st) {
+  if (bus_) bus_->broadcast_torque_off(model_->torque_enable.address);
+  active_ = false;
+  return st;
+}
+
+hal::Status DynamixelHand::fail_hardware(const hal::Status& st) {
+  // Name what the servos report, then leave every servo limp: nothing moves until a person
+  // has looked at it.
+  std::string detail;
+  if (model_->protocol == Protocol::k2) {
+    for (std::uint8_t id : all_ids()) {
+      Bytes e;
+      const Status s2 = bus_->read(id, model_->hardware_error_status.address, 1, &e);
+      if ((s2.ok() || s2.code == Code::kHardwareError) && e[0])
+        detail += (detail.empty() ? "" : "; ") + servo_name(id) + ": " + hardware_error_bits(e[0]);
+    }
+  }
+  for (std::uint8_t id : all_ids()) bus_->write(id, model_->torque_enable.address, {0});
+  bus_->broadcast_torque_off(model_->torque_enable.address);
+  active_ = false;
+  latched_ = Status::Error(Code::kHardwareError, (detail.empty() ? st.message : config_.port + ": " + detail) +
+                                                     ": torque is off on every servo; check the load and supply, then "
+                                                     "power-cycle the hand");
+  return latched_;
+}
+
+hal::Status DynamixelHand::activate() {
+  if (!configured_) return Status::Error(Code::kNotConfigured, "dynamixel: activate() before configure()");
+  if (!latched_.ok()) return latched_;
+  const std::uint16_t torque = model_->torque_enable.address;
+  auto put = [](std::uint32_t v, int size) {
+    Bytes b;
+    put_le(&b, v, size);
+    return b;
+  };
+  auto write = [&](std::uint8_t id, const Entry& e, std::uint32_t v) -> Status {
+    if (!e.ok()) return Status::Ok();
+    return bus_->write(id, e.address, put(v, e.size));
+  };
+  // EEPROM entries take writes only with torque off.
+  for (std::uint8_t id : all_ids())
+    if (Status st = bus_->write(id, torque, {0}); !st.ok()) return st.code == Code::kHardwareError ? fail_hardware(st) : fail(st);
+  const int cpr = model_->counts_per_rev;
+  for (std::uint8_t id : all_ids()) {
+    std::int64_t lo = 0, hi = cpr - 1;
+    for (const FingerServo& f : config_.fingers)
+      if (f.id == id) {
+        const std::int64_t a = rad_to_counts(f, 0, cpr), b = rad_to_counts(f, f.max_rad, cpr);
+        lo = std::min(a, b);
+        hi = std::max(a, b);
+      }
+    std::vector<Status> sts;
+    if (model_->protocol == Protocol::k2) {
+      sts.push_back(write(id, model_->operating_mode, 5));  // current-based position: the current limit caps the tendon force
+      const std::uint32_t current = static_cast<std::uint32_t>(std::lround(config_.current_limit_ma / 2.69));
+      sts.push_back(write(id, model_->current_limit, current));
+      sts.push_back(write(id, model_->min_position_limit, static_cast<std::uint32_t>(lo)));
+      sts.push_back(write(id, model_->max_position_limit, static_cast<std::uint32_t>(hi)));
+      sts.push_back(write(id, model_->goal_current, current));
+      const double v = config_.profile_velocity_rpm / model_->velocity_unit_rpm;
+      sts.push_back(write(id, model_->profile_velocity, static_cast<std::uint32_t>(std::lround(v))));
+    } else {
+      sts.push_back(write(id, model_->cw_angle_limit, static_cast<std::uint32_t>(lo)));
+      sts.push_back(write(id, model_->ccw_angle_limit, static_cast<std::uint32_t>(hi)));
+      sts.push_back(write(id, model_->torque_limit, static_cast<std::uint32_t>(std::lround(config_.torque_limit * 1023))));
+      sts.push_back(write(id, model_->moving_speed, static_cast<std::uint32_t>(std::lround(config_.profile_velocity_rpm / model_->velocity_unit_rpm))));
+    }
+    for (const Status& st : sts)
+      if (!st.ok()) return st.code == Code::kHardwareError ? fail_hardware(st) : fail(st);
+  }
+  for (std::uint8_t id : all_ids())
+    if (Status st = bus_->write(id, torque, {1}); !st.ok()) return st.code == Code::kHardwareError ? fail_hardware(st) : fail(st);
+  active_ = true;
+  // The abduction to its angle; the fingers hold where torque found them.
+  const std::int64_t abd = config_.abduction_zero_count +
+                           config_.abduction_direction * std::llround(config_.abduction_hold_deg / 360.0 * cpr);
+  if (Status st = write(static_cast<std::uint8_t>(config_.abduction_id), model_->goal_position, static_cast<std::uint32_t>(abd)); !st.ok())
+    return st.code == Code::kHardwareError ? fail_hardware(st) : fail(st);
+  return Status::Ok();
+}
+
+hal::Status DynamixelHand::deactivate() {
+  if (!bus_) return Status::Ok();
+  // Each servo by name (so a refusal is seen), then a broadcast in case one of those was lost.
+  for (std::uint8_t id : all_ids()) bus_->write(id, model_->torque_enable.address, {0});
+  bus_->broadcast_torque_off(model_->torque_enable.address);
+  active_ = false;
+  latched_ = Status::Ok();
+  return Status::Ok();
+}
+
+hal::Status DynamixelHand::read(hal::HandReading* reading, hal::CameraFrame* frame) {
+  if (!configured_) return Status::Error(Code::kNotConfigured, "dynamixel: read() before configure()");
+  if (!latched_.ok()) return latched_;
+  const std::vector<std::uint8_t> ids = all_ids();
+  const Entry e = model_->present_position;
+  std::vector<Bytes> data;
+  const Status st = bus_->sync_read(ids, e.address, e.size, &data);
+  if (st.code == Code::kHardwareError) return fail_hardware(st);
+  if (!st.ok()) return st;
+  const int cpr = model_->counts_per_rev;
+  Eigen::VectorXd u(static_cast<int>(config_.fingers.size()));
+  for (std::size_t i = 0; i < config_.fingers.size(); ++i) {
+    std::int64_t c = get_le(data[i].data(), e.size);
+    if (e.size == 4) c = static_cast<std::int32_t>(c);
+    if (c < 0 || c >= cpr)
+      return Status::Error(Code::kFailed, config_.port + ": " + servo_name(config_.fingers[i].id) + " reports position " +
+                                              std::to_string(c) + ", outside one turn (is it in extended position mode?)");
+    u[static_cast<int>(i)] = counts_to_rad(config_.fingers[i], c, cpr);
+  }
+  reading->positions = u;
+  reading->stamp = now();
+  if (frame) {
+    if (!capture_) return Status::Error(Code::kFailed, "dynamixel: no camera configured (camera: none)");
+    cv::Mat img;
+    if (!capture_->read(img) || img.empty())
+      return Status::Error(Code::kFailed, "camera " + config_.camera + ": no frame (unplugged, or the end of a video file)");
+    if (img.cols != intrinsics_.width || img.rows != intrinsics_.height)
+      return Status::Error(Code::kFailed, "camera " + config_.camera + ": frames are " + std::to_string(img.cols) + " x " +
+                                              std::to_string(img.rows) + ", the calibration is for " +
+                                              std::to_string(intrinsics_.width) + " x " + std::to_string(intrinsics_.height));
+    frame->image = img;
+    frame->stamp = now();
+  }
+  return Status::Ok();
+}
+
+hal::Status DynamixelHand::write(const Eigen::VectorXd& goals) {
+  if (!configured_) return Status::Error(Code::kNotConfigured, "dynamixel: write() before configure()");
+  if (!latched_.ok()) return latched_;
+  if (!active_) return Status::Error(Code::kNotActive, "dynamixel: write() while torque is off (activate() first)");
+  if (goals.size() != actuators())
+    return Status::Error(Code::kBadInput, "dynamixel: " + std::to_string(goals.size()) + " goals for " + std::to_string(actuators()) + " actuators");
+  for (int i = 0; i < goals.size(); ++i)
+    if (!std::isfinite(goals[i]))
+      return Status::Error(Code::kBadInput, "dynamixel: goal of " + config_.fingers[static_cast<std::size_t>(i)].name + " is not finite");
+  const int cpr = model_->counts_per_rev;
+  const Entry e = model_->goal_position;
+  std::vector<std::pair<std::uint8_t, Bytes>> entries;
+  for (std::size_t i = 0; i < config_.fingers.size(); ++i) {
+    const FingerServo& f = config_.fingers[i];
+    const double u = std::clamp(goals[static_cast<int>(i)], 0.0, f.max_rad);
+    Bytes b;
+    put_le(&b, static_cast<std::uint32_t>(rad_to_counts(f, u, cpr)), e.size);
+    entries.push_back({static_cast<std::uint8_t>(f.id), b});
+  }
+  const auto sent = std::chrono::steady_clock::now();
+  const Status st = bus_->sync_write(e.address, e.size, entries);
+  // The servos' time to move, as the twin's write() advances one simulated period.
+  if (st.ok() && control_period_ > 0)
+    std::this_thread::sleep_until(sent + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                             std::chrono::duration<double>(control_period_)));
+  return st;
+}
+
+}  // namespace ijpf::dynamixel
