@@ -202,6 +202,7 @@ void add_bench(CLI::App& app, Run* run) {
   bench->require_subcommand(1);
   add_bench_twin(*bench, run);
   add_bench_camera(*bench, run);
+  add_bench_dynamixel(*bench, run);
   CLI::App* f = bench->add_subcommand(
       "filter", "Particle filter frequency, timed as in the paper (section IV-E); prints one JSON "
                 "line last");

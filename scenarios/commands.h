@@ -19,4 +19,9 @@ void add_prior(CLI::App& app, Run* run);
 // `ijpf bench camera`, under the bench subcommand.
 void add_bench_camera(CLI::App& bench, Run* run);
 
+// `ijpf servo-emulator` and `ijpf servo-check`.
+void add_servo(CLI::App& app, Run* run);
+// `ijpf bench dynamixel`, under the bench subcommand.
+void add_bench_dynamixel(CLI::App& bench, Run* run);
+
 }  // namespace ijpf::cli

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   ijpf::cli::add_bench(app, &run);
   ijpf::cli::add_prior(app, &run);
   ijpf::cli::add_run(app, &run);
+  ijpf::cli::add_servo(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

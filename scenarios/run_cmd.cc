@@ -24,8 +24,12 @@
 #include "ijpf/filter/particle_filter.h"
 #include "ijpf/filter/prior.h"
 #include "ijpf/filter/rng.h"
+#include "hardware.h"
+#include "ijpf/dynamixel/dynamixel_hand.h"
+#include "ijpf/hal/stop.h"
 #include "ijpf/hal/tracker.h"
 #include "ijpf/hal/video.h"
+#include "ijpf/sim/object_model.h"
 #include "ijpf/sim/sim_hand.h"
 #include "scenario.h"
 
@@ -41,6 +45,9 @@ struct RunOptions {
   bool no_video = false;
   bool quiet = false;
   bool identify_only = false;  // `ijpf identify`: Algorithm 1 only, writes jinv.json
+  // --hal dynamixel
+  std::string hardware = "hal/config/model_o_xm430.yaml";
+  HardwareOverrides overrides;
 };
 
 nlohmann::json matrix_json(const Eigen::MatrixXd& m) {
@@ -109,8 +116,6 @@ struct Tracked {
 int run_scenario(const RunOptions& o) {
   Scenario sc = load_scenario(o.scenario, o.sets);
   if (o.seed) sc.seed = *o.seed;
-  if (o.hal != "sim")
-    throw std::invalid_argument("--hal " + o.hal + ": the Dynamixel backend is not in this build yet (issue 6); use --hal sim");
   for (const auto& [key, file] : {std::pair{"object", sc.object}, {"hand", sc.hand}, {"prior", sc.prior}})
     if (!std::filesystem::exists(file))
       throw ScenarioError(sc.source + ": " + key + ": no such file '" + file + "'");
@@ -124,25 +129,44 @@ int run_scenario(const RunOptions& o) {
     if (!o.quiet) std::fprintf(stderr, "%s\n", m.c_str());
   };
 
-  // The backend.
-  sim::SimHandSettings hs;
-  hs.hand_urdf = sc.hand;
-  hs.object_urdf = sc.object;
-  hs.image.pixel_noise = sc.pixel_noise;
-  hs.image.blur_sigma = sc.blur;
-  hs.image.light = sc.light;
-  hs.world.servo.counts_per_rev = sc.servo_ticks_per_rev;
-  hs.seed = sc.seed;
-  hs.control_period = sc.period_s;
-  hs.deadband_ticks = sc.deadband_ticks;
-  hs.grasp.holding_tension = sc.holding_tension_n;
-  hs.goal_range = sc.range_rad + sc.explore_rad;
-  auto sim_hand = std::make_unique<sim::SimHand>(hs);
-  hal::Hand& hand = *sim_hand;
-  say(sc.name + ": configuring the " + hand.name() + " hand (grasping " + sc.object + ")");
-  if (hal::Status st = hand.configure(); !st.ok()) throw std::runtime_error(st.message);
+  // The backend: the twin, or the physical hand (whose object is described by the same URDF:
+  // its tag and POM offset come from there).
+  std::unique_ptr<hal::Hand> hand_owner;
+  sim::SimHand* sim_hand = nullptr;  // ground truth, tensions and the outside view: twin only
+  std::unique_ptr<sim::ObjectModel> real_object;
+  if (o.hal == "sim") {
+    sim::SimHandSettings hs;
+    hs.hand_urdf = sc.hand;
+    hs.object_urdf = sc.object;
+    hs.image.pixel_noise = sc.pixel_noise;
+    hs.image.blur_sigma = sc.blur;
+    hs.image.light = sc.light;
+    hs.world.servo.counts_per_rev = sc.servo_ticks_per_rev;
+    hs.seed = sc.seed;
+    hs.control_period = sc.period_s;
+    hs.deadband_ticks = sc.deadband_ticks;
+    hs.grasp.holding_tension = sc.holding_tension_n;
+    hs.goal_range = sc.range_rad + sc.explore_rad;
+    auto h = std::make_unique<sim::SimHand>(hs);
+    sim_hand = h.get();
+    hand_owner = std::move(h);
+  } else {
+    dynamixel::HandConfig hw = load_hardware(o.hardware, o.overrides);
+    if (hw.camera.empty() || hw.camera == "none")
+      throw std::invalid_argument(o.hardware + ": camera.source: ijpf run needs the palm camera (not 'none')");
+    real_object = std::make_unique<sim::ObjectModel>(sim::load_object_model(sc.object));
+    say(sc.name + ": hardware " + o.hardware + " on " + hw.port + " at " + std::to_string(hw.baud) + " baud, camera " + hw.camera);
+    hand_owner = std::make_unique<dynamixel::DynamixelHand>(hw, sc.period_s);
+    hal::install_stop_signals();
+  }
+  hal::Hand& hand = *hand_owner;
+  say(sc.name + ": configuring the " + hand.name() + " hand" + (sim_hand ? " (grasping " + sc.object + ")" : ""));
+  if (hal::Status st = hand.configure(); !st.ok()) {
+    if (st.code == hal::Status::Code::kFailed && !sim_hand) throw std::invalid_argument(st.message);
+    throw std::runtime_error(st.message);
+  }
   if (hal::Status st = hand.activate(); !st.ok()) throw std::runtime_error(st.message);
-  const sim::ObjectModel& object = sim_hand->object();
+  const sim::ObjectModel& object = sim_hand ? sim_hand->object() : *real_object;
   if (sc.tag_id >= 0 && sc.tag_id != object.tag_id)
     throw ScenarioError(sc.source + ": pom.tag_id: " + std::to_string(sc.tag_id) + ", but " + sc.object +
                         " carries tag " + std::to_string(object.tag_id));
@@ -159,6 +183,7 @@ int run_scenario(const RunOptions& o) {
   auto sense = [&](hal::HandReading* reading) {
     Tracked t;
     hal::CameraFrame frame;
+    if (hal::stop_requested()) throw std::runtime_error(std::string("stopped by ") + hal::stop_signal_name() + ": torque off");
     if (hal::Status st = hand.read(reading, &frame); !st.ok()) throw std::runtime_error(st.message);
     t.result = tracker.track(frame.image);
     t.image = frame.image;
@@ -166,7 +191,7 @@ int run_scenario(const RunOptions& o) {
     ++frames;
     if (t.result.ok()) {
       t.pom = t.result.X_CP.translation();
-      pose_errors.push_back((*t.pom - sim_hand->true_pom_in_camera().translation()).norm());
+      if (sim_hand) pose_errors.push_back((*t.pom - sim_hand->true_pom_in_camera().translation()).norm());
     } else {
       ++lost_frames;
     }
@@ -294,21 +319,24 @@ int run_scenario(const RunOptions& o) {
       metrics.add_step(st.goal, *now.pom);
       pom_path.push_back(*now.pom);
     }
-    const Eigen::Vector3d truth = sim_hand->true_pom_in_camera().translation();
-    const sim::HandWorld& w = sim_hand->world();
+    const Eigen::Vector3d truth =
+        sim_hand ? Eigen::Vector3d(sim_hand->true_pom_in_camera().translation()) : Eigen::Vector3d::Constant(NAN);
+    auto tension = [&](int i) { return sim_hand ? sim_hand->world().tendon_tension(i) : NAN; };
     char line[640];
     const Eigen::Vector3d g = 1e3 * st.goal, t = 1e3 * truth;
     const Eigen::Vector3d p = now.pom ? Eigen::Vector3d(1e3 * *now.pom) : Eigen::Vector3d::Constant(NAN);
     std::snprintf(line, sizeof line, "%d,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.2f,%.2f,%.2f,%s\n",
                   steps, now.stamp, g.x(), g.y(), g.z(), p.x(), p.y(), p.z(), t.x(), t.y(), t.z(), goals[0],
-                  goals[1], goals[2], w.tendon_tension(0), w.tendon_tension(1), w.tendon_tension(2),
+                  goals[1], goals[2], tension(0), tension(1), tension(2),
                   control::to_string(st.status));
     csv << line;
     if (video) {
       cv::Mat palm = now.image.clone();
       hal::draw_tracking_overlay(&palm, hand.camera(), now.result, waypoints, pom_path);
       cv::Mat both;
-      cv::hconcat(palm, sim_hand->render_outside(), both);
+      // The twin's outside view beside the palm camera; on the real hand the palm view alone,
+      // at the same frame size (the other half black).
+      cv::hconcat(palm, sim_hand ? sim_hand->render_outside() : cv::Mat::zeros(palm.size(), palm.type()), both);
       video->write(both);
     }
     if (follower.done()) break;
@@ -389,6 +417,11 @@ void add_run_like(CLI::App& app, Run* run, bool identify_only) {
   c->add_option("--seed", o->seed, "Seed (overrides the scenario's)");
   c->add_option("--set", o->sets, "Override a scenario key: key=value (e.g. filter.particles=2000)");
   if (!identify_only) c->add_flag("--no-video", o->no_video, "Do not write tracking.mp4");
+  c->add_option("--hardware", o->hardware, "--hal dynamixel: the hand's hardware file (servos, bus, camera)")->capture_default_str();
+  c->add_option("--port", o->overrides.port, "--hal dynamixel: serial port (overrides the hardware file)");
+  c->add_option("--baud", o->overrides.baud, "--hal dynamixel: baud rate (overrides the hardware file)");
+  c->add_option("--camera", o->overrides.camera, "--hal dynamixel: camera index, path or URL (overrides the hardware file)");
+  c->add_option("--calibration", o->overrides.calibration, "--hal dynamixel: OpenCV calibration file (overrides the hardware file)");
   c->add_flag("--quiet", o->quiet, "No progress on stderr");
   c->callback([run, o] {
     *run = [o] {

@@ -1,110 +1,15 @@
 #include "scenario.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
-#include <functional>
-#include <map>
-#include <set>
+
+#include "yaml_reader.h"
 
 namespace ijpf::cli {
-namespace {
-
-struct Reader {
-  const std::string& file;
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw ScenarioError(file + ": " + key + ": " + what);
-  }
-  double number(const YAML::Node& n, const std::string& key, double lo, double hi) const {
-    double v = 0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(key, "expected a number; got '" + (n.IsScalar() ? n.Scalar() : std::string("a ") + (n.IsMap() ? "map" : "list")) + "'");
-    }
-    if (!std::isfinite(v) || v < lo || v > hi)
-      fail(key, "must be between " + std::to_string(lo) + " and " + std::to_string(hi) + "; got " + n.Scalar());
-    return v;
-  }
-  int integer(const YAML::Node& n, const std::string& key, int lo, int hi) const {
-    const double v = number(n, key, lo, hi);
-    if (v != std::floor(v)) fail(key, "expected a whole number; got " + n.Scalar());
-    return static_cast<int>(v);
-  }
-  std::string text(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) fail(key, "expected text");
-    return n.Scalar();
-  }
-  std::string one_of(const YAML::Node& n, const std::string& key, const std::set<std::string>& allowed) const {
-    const std::string v = text(n, key);
-    if (!allowed.count(v)) {
-      std::string list;
-      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      fail(key, "expected one of " + list + "; got '" + v + "'");
-    }
-    return v;
-  }
-};
-
-using Handler = std::function<void(const YAML::Node&, const std::string&)>;
-
-void section(const Reader& r, const YAML::Node& node, const std::string& prefix,
-             const std::map<std::string, Handler>& keys) {
-  if (!node.IsMap()) r.fail(prefix, "expected a map of keys");
-  for (const auto& kv : node) {
-    const std::string k = kv.first.as<std::string>();
-    const std::string full = prefix.empty() ? k : prefix + "." + k;
-    const auto it = keys.find(k);
-    if (it == keys.end()) {
-      std::string known;
-      for (const auto& [name, h] : keys) known += (known.empty() ? "" : ", ") + name;
-      r.fail(full, "unknown key (known here: " + known + ")");
-    }
-    it->second(kv.second, full);
-  }
-}
-
-void apply_set(YAML::Node root, const std::string& set, const std::string& file) {
-  const std::size_t eq = set.find('=');
-  if (eq == std::string::npos || eq == 0) throw ScenarioError(file + ": --set '" + set + "': expected key=value");
-  const std::string key = set.substr(0, eq);
-  YAML::Node value;
-  try {
-    value = YAML::Load(set.substr(eq + 1));
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(file + ": --set " + key + ": " + e.what());
-  }
-  std::vector<std::string> parts;
-  for (std::size_t s = 0, d; s <= key.size(); s = d + 1) {
-    d = key.find('.', s);
-    if (d == std::string::npos) d = key.size();
-    parts.push_back(key.substr(s, d - s));
-  }
-  std::vector<YAML::Node> chain{root};
-  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-    YAML::Node child = chain.back()[parts[i]];
-    if (!child.IsDefined() || child.IsNull()) {
-      chain.back()[parts[i]] = YAML::Node(YAML::NodeType::Map);
-      child = chain.back()[parts[i]];
-    }
-    chain.push_back(child);
-  }
-  chain.back()[parts.back()] = value;
-}
-
-}  // namespace
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets) {
   Scenario s;
   s.source = path;
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ScenarioError(path + ": cannot open the scenario file");
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(path + ": not valid YAML: " + e.what());
-  }
+  YAML::Node root = load_yaml(path, "scenario file");
   if (!root.IsMap()) throw ScenarioError(path + ": a scenario is a map of keys");
   for (const auto& set : sets) apply_set(root, set, path);
   const Reader r{path};

@@ -57,3 +57,17 @@ gtest_discover_tests(ijpf_scenario_tests PROPERTIES LABELS scenario DISCOVERY_TI
 add_test(NAME cli.bench_filter_json
          COMMAND ${CMAKE_COMMAND} -DIJPF=$<TARGET_FILE:ijpf> -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_filter.cmake)
 set_tests_properties(cli.bench_filter_json PROPERTIES LABELS unit)
+
+# The Dynamixel backend: codecs (fast, also unit) and the backend against the emulated bus on a
+# pty (label dynamixel).
+add_executable(ijpf_dynamixel_unit_tests dynamixel/protocol_test.cc)
+target_link_libraries(ijpf_dynamixel_unit_tests PRIVATE ijpf::dynamixel GTest::gtest_main ijpf_options)
+gtest_discover_tests(ijpf_dynamixel_unit_tests PROPERTIES LABELS "unit;dynamixel" DISCOVERY_TIMEOUT 60)
+
+add_executable(ijpf_dynamixel_tests dynamixel/hand_test.cc)
+target_compile_definitions(ijpf_dynamixel_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                        IJPF_BINARY="$<TARGET_FILE:ijpf>")
+target_include_directories(ijpf_dynamixel_tests PRIVATE ${PROJECT_SOURCE_DIR}/scenarios)
+target_link_libraries(ijpf_dynamixel_tests PRIVATE ijpf::dynamixel ijpf_scenario nlohmann_json::nlohmann_json GTest::gtest_main ijpf_options)
+add_dependencies(ijpf_dynamixel_tests ijpf)
+gtest_discover_tests(ijpf_dynamixel_tests PROPERTIES LABELS dynamixel DISCOVERY_TIMEOUT 60)

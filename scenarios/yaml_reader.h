@@ -1,0 +1,63 @@
+// Reading validated YAML files (scenarios, hardware files): every key known, every value
+// checked, a one-line ScenarioError naming the file and the key otherwise.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <set>
+#include <string>
+
+#include "scenario.h"
+
+namespace ijpf::cli {
+
+struct Reader {
+  const std::string& file;
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw ScenarioError(file + ": " + key + ": " + what);
+  }
+  double number(const YAML::Node& n, const std::string& key, double lo, double hi) const {
+    double v = 0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, "expected a number; got '" + (n.IsScalar() ? n.Scalar() : std::string("a ") + (n.IsMap() ? "map" : "list")) + "'");
+    }
+    if (!std::isfinite(v) || v < lo || v > hi)
+      fail(key, "must be between " + std::to_string(lo) + " and " + std::to_string(hi) + "; got " + n.Scalar());
+    return v;
+  }
+  int integer(const YAML::Node& n, const std::string& key, int lo, int hi) const {
+    const double v = number(n, key, lo, hi);
+    if (v != std::floor(v)) fail(key, "expected a whole number; got " + n.Scalar());
+    return static_cast<int>(v);
+  }
+  std::string text(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar()) fail(key, "expected text");
+    return n.Scalar();
+  }
+  std::string one_of(const YAML::Node& n, const std::string& key, const std::set<std::string>& allowed) const {
+    const std::string v = text(n, key);
+    if (!allowed.count(v)) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      fail(key, "expected one of " + list + "; got '" + v + "'");
+    }
+    return v;
+  }
+};
+
+using Handler = std::function<void(const YAML::Node&, const std::string&)>;
+
+// Calls the handler of every key in `node`; an unknown key is an error listing the known ones.
+void section(const Reader& r, const YAML::Node& node, const std::string& prefix,
+             const std::map<std::string, Handler>& keys);
+// `--set a.b=value` applied to the loaded tree before validation.
+void apply_set(YAML::Node root, const std::string& set, const std::string& file);
+// The file as YAML; errors name it.
+YAML::Node load_yaml(const std::string& path, const std::string& what);
+
+}  // namespace ijpf::cli

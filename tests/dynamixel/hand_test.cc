@@ -1,0 +1,430 @@
+// The Dynamixel backend against the emulated servo bus, through a real pseudo-terminal: the
+// shipped hardware files, the lifecycle, clamping, faults, hardware errors and bad setups.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fcntl.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "hardware.h"
+#include "ijpf/dynamixel/dynamixel_hand.h"
+#include "ijpf/dynamixel/emulator.h"
+
+namespace ijpf::dynamixel {
+namespace {
+
+using Code = hal::Status::Code;
+const std::string kXm = std::string(IJPF_SOURCE_DIR) + "/hal/config/model_o_xm430.yaml";
+const std::string kMx = std::string(IJPF_SOURCE_DIR) + "/hal/config/model_o_mx28.yaml";
+constexpr double kTwoPi = 2 * M_PI;
+
+HandConfig config_for(const std::string& file, const ServoEmulator& emu, double timeout_s = 0.05, int retries = 0) {
+  cli::HardwareOverrides o;
+  o.port = emu.path();
+  o.camera = "none";
+  HandConfig c = cli::load_hardware(file, o);
+  c.bus.timeout_s = timeout_s;
+  c.bus.retries = retries;
+  return c;
+}
+
+EmulatorSettings bus_for(const std::string& file) {
+  const HandConfig c = cli::load_hardware(file, {{"/dev/null"}, {"none"}, {}, {}});
+  EmulatorSettings s;
+  s.model = c.servo_model;
+  s.baud = c.baud;
+  s.ids = {c.abduction_id};
+  // Fingers a little closed from open, as a hand at rest with its tendons taut.
+  for (const FingerServo& f : c.fingers) s.ids.push_back(f.id), s.initial_positions[f.id] = f.open_count + f.direction * 100;
+  return s;
+}
+
+template <class F>
+bool wait_for(F done, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return done();
+}
+
+class Lifecycle : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Lifecycle, ConfigureActivateMoveReadDeactivate) {
+  const std::string file = GetParam();
+  ServoEmulator emu(bus_for(file));
+  emu.start();
+  const HandConfig cfg = config_for(file, emu);
+  const bool v2 = cfg.servo_model == "XM430-W350";
+  DynamixelHand hand(cfg, 0.0);
+  hal::HandReading r;
+  EXPECT_EQ(hand.read(&r, nullptr).code, Code::kNotConfigured);
+  ASSERT_TRUE(hand.configure().ok());
+  for (const auto& s : emu.servos()) EXPECT_FALSE(s.torque) << "configure must not move: servo " << s.id;
+  EXPECT_EQ(hand.write(Eigen::Vector3d(0.1, 0.1, 0.1)).code, Code::kNotActive);
+
+  ASSERT_TRUE(hand.activate().ok());
+  for (const auto& s : emu.servos()) EXPECT_TRUE(s.torque) << "servo " << s.id;
+  // Mode and limits went in with torque off (the emulator refuses EEPROM writes otherwise).
+  for (const FingerServo& f : cfg.fingers) {
+    const std::int64_t open = f.open_count, closed = f.open_count + f.direction * std::llround(f.max_rad * 4096 / kTwoPi);
+    if (v2) {
+      EXPECT_EQ(emu.register_value(f.id, 11, 1), 5u);  // current-based position
+      EXPECT_EQ(emu.register_value(f.id, 38, 2), static_cast<std::uint32_t>(std::lround(cfg.current_limit_ma / 2.69)));
+      EXPECT_EQ(emu.register_value(f.id, 52, 4), static_cast<std::uint32_t>(std::min(open, closed)));
+      EXPECT_EQ(emu.register_value(f.id, 48, 4), static_cast<std::uint32_t>(std::max(open, closed)));
+    } else {
+      EXPECT_EQ(emu.register_value(f.id, 6, 2), static_cast<std::uint32_t>(std::min(open, closed)));
+      EXPECT_EQ(emu.register_value(f.id, 8, 2), static_cast<std::uint32_t>(std::max(open, closed)));
+      EXPECT_EQ(emu.register_value(f.id, 34, 2), static_cast<std::uint32_t>(std::lround(cfg.torque_limit * 1023)));
+    }
+  }
+  // The abduction goes to 45 degrees: 512 counts from its zero.
+  EXPECT_EQ(emu.servo(cfg.abduction_id).goal, cfg.abduction_zero_count + 512);
+
+  // The start: each finger 100 counts closed from open.
+  ASSERT_TRUE(hand.read(&r, nullptr).ok());
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(r.positions[i], 100 * kTwoPi / 4096, 1e-12) << cfg.fingers[i].name;
+
+  // Goals in servo rad become counts; the servos get there at their speed.
+  const Eigen::Vector3d goal(0.30, 0.45, 0.60);
+  // (A SyncWrite has no reply: the test waits for the emulator to have taken it.)
+  auto goal_is = [&](int id, std::int64_t count) { return wait_for([&] { return emu.servo(id).goal == count; }, 2.0); };
+  ASSERT_TRUE(hand.write(goal).ok());
+  for (int i = 0; i < 3; ++i) {
+    const FingerServo& f = cfg.fingers[i];
+    EXPECT_TRUE(goal_is(f.id, f.open_count + f.direction * std::llround(goal[i] * 4096 / kTwoPi))) << f.name;
+  }
+  ASSERT_TRUE(wait_for([&] { return hand.read(&r, nullptr).ok() && (r.positions - goal).cwiseAbs().maxCoeff() < 1e-3; }, 5.0))
+      << r.positions.transpose();
+
+  // Clamped to [0, max_rad]; NaN refused and nothing sent.
+  ASSERT_TRUE(hand.write(Eigen::Vector3d(100.0, -1.0, 0.6)).ok());
+  const FingerServo& thumb = cfg.fingers[0];
+  EXPECT_TRUE(goal_is(thumb.id, thumb.open_count + thumb.direction * std::llround(thumb.max_rad * 4096 / kTwoPi)));
+  EXPECT_TRUE(goal_is(cfg.fingers[1].id, cfg.fingers[1].open_count));
+  const std::int64_t before = emu.servo(cfg.fingers[2].id).goal;
+  EXPECT_EQ(hand.write(Eigen::Vector3d(0.1, NAN, 0.1)).code, Code::kBadInput);
+  EXPECT_EQ(hand.write(Eigen::Vector2d(0.1, 0.1)).code, Code::kBadInput);
+  ASSERT_TRUE(hand.read(&r, nullptr).ok());  // a round trip: anything sent before it was taken
+  EXPECT_EQ(emu.servo(cfg.fingers[2].id).goal, before);
+
+  ASSERT_TRUE(hand.deactivate().ok());
+  for (const auto& s : emu.servos()) EXPECT_FALSE(s.torque) << "servo " << s.id;
+  EXPECT_TRUE(hand.deactivate().ok());  // twice is fine
+}
+
+INSTANTIATE_TEST_SUITE_P(ShippedHardwareFiles, Lifecycle, ::testing::Values(kXm, kMx),
+                         [](const auto& info) { return info.param == kXm ? "xm430_protocol2" : "mx28_protocol1"; });
+
+TEST(Faults, TenThousandCyclesWithOnePercentFaults) {
+  // Every read either gives exactly the positions the servos sent, or a status; every injected
+  // fault shows up as a failed read; the loop goes on.
+  EmulatorSettings es = bus_for(kXm);
+  es.seed = 2026;
+  es.late_s = 0.075;  // 1.5 timeouts: the reply comes after the backend has given up on it
+  ServoEmulator emu(es);
+  emu.start();
+  const HandConfig cfg = config_for(kXm, emu, 0.05, 0);
+  DynamixelHand hand(cfg, 0.0);
+  ASSERT_TRUE(hand.configure().ok());
+  ASSERT_TRUE(hand.activate().ok());
+  emu.set_fault_rate(0.01);
+  int failed = 0, faulted = 0, mismatched = 0, wrong = 0;
+  hal::HandReading r;
+  for (int cycle = 0; cycle < 10000; ++cycle) {
+    const auto f0 = emu.counters().faulted_requests;
+    const hal::Status st = hand.read(&r, nullptr);
+    const bool was_faulted = emu.counters().faulted_requests > f0;
+    faulted += was_faulted;
+    if (st.ok()) {
+      for (int i = 0; i < 3; ++i) {
+        const FingerServo& f = cfg.fingers[i];
+        const double sent = f.direction * (emu.servo(f.id).last_reported - f.open_count) * kTwoPi / 4096;
+        wrong += r.positions[i] != sent;
+      }
+    } else {
+      ++failed;
+      EXPECT_EQ(st.code, Code::kTimeout) << st.message;
+      EXPECT_NE(st.message.find(cfg.port), std::string::npos) << st.message;
+    }
+    mismatched += was_faulted == st.ok();
+    const double phase = cycle / 50.0;
+    ASSERT_TRUE(hand.write(Eigen::Vector3d(0.2 + 0.02 * std::sin(phase), 0.2 + 0.02 * std::cos(phase), 0.2)).ok());
+  }
+  const EmulatorCounters ec = emu.counters();
+  std::printf("10000 cycles: %d faulted answers (%llu corrupted, %llu dropped, %llu late), %d failed reads\n", faulted,
+              static_cast<unsigned long long>(ec.corrupted), static_cast<unsigned long long>(ec.dropped),
+              static_cast<unsigned long long>(ec.late), failed);
+  EXPECT_EQ(wrong, 0) << "a position that no servo sent was accepted";
+  EXPECT_EQ(mismatched, 0) << "a faulted answer accepted, or a clean one refused";
+  EXPECT_EQ(failed, faulted);
+  EXPECT_GT(faulted, 60);  // about 1% of 10000
+  EXPECT_LT(faulted, 140);
+  EXPECT_GT(ec.corrupted, 0u);
+  EXPECT_GT(ec.dropped, 0u);
+  EXPECT_GT(ec.late, 0u);
+  EXPECT_EQ(hand.bus_counters().failed, static_cast<std::uint64_t>(failed));
+  // Recovered: with the faults gone every read succeeds.
+  emu.set_fault_rate(0);
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(hand.read(&r, nullptr).ok());
+  hand.deactivate();
+  for (const auto& s : emu.servos()) EXPECT_FALSE(s.torque);
+}
+
+TEST(Faults, RetriesHideOneFaultButCountIt) {
+  EmulatorSettings es = bus_for(kXm);
+  es.fault_late = false;
+  ServoEmulator emu(es);
+  emu.start();
+  DynamixelHand hand(config_for(kXm, emu, 0.03, 2), 0.0);
+  ASSERT_TRUE(hand.configure().ok());
+  ASSERT_TRUE(hand.activate().ok());
+  emu.set_fault_rate(0.05);
+  hal::HandReading r;
+  int failed = 0;
+  for (int i = 0; i < 400; ++i) failed += !hand.read(&r, nullptr).ok();
+  const auto faulted = emu.counters().faulted_requests;
+  EXPECT_GT(faulted, 5u);
+  EXPECT_EQ(hand.bus_counters().failed_attempts, faulted);  // every fault counted
+  EXPECT_LE(failed, 1);                                     // and almost never surfaced
+}
+
+TEST(Faults, HardwareErrorStopsMotionAndLatches) {
+  ServoEmulator emu(bus_for(kXm));
+  emu.start();
+  const HandConfig cfg = config_for(kXm, emu);
+  auto owner = std::make_unique<DynamixelHand>(cfg, 0.0);
+  DynamixelHand& hand = *owner;
+  ASSERT_TRUE(hand.configure().ok());
+  ASSERT_TRUE(hand.activate().ok());
+  hal::HandReading r;
+  ASSERT_TRUE(hand.read(&r, nullptr).ok());
+  emu.inject_hardware_error(cfg.fingers[1].id, hw::kOverload);
+  const hal::Status st = hand.read(&r, nullptr);
+  EXPECT_EQ(st.code, Code::kHardwareError);
+  EXPECT_NE(st.message.find("servo 2 (right): overload"), std::string::npos) << st.message;
+  EXPECT_NE(st.message.find("torque is off"), std::string::npos) << st.message;
+  for (const auto& s : emu.servos()) EXPECT_FALSE(s.torque) << "servo " << s.id;
+  EXPECT_EQ(hand.write(Eigen::Vector3d(0.1, 0.1, 0.1)).code, Code::kHardwareError);
+  // And a servo that already reports the error is named at configure.
+  owner.reset();
+  const hal::Status c = [&] {
+    DynamixelHand h2(cfg, 0.0);
+    return h2.configure();
+  }();
+  EXPECT_EQ(c.code, Code::kHardwareError);
+  EXPECT_NE(c.message.find("overload"), std::string::npos) << c.message;
+}
+
+TEST(Setup, MissingSilentAndMismatchedServosAreNamed) {
+  {
+    EmulatorSettings es = bus_for(kXm);
+    es.ids = {1, 2, 3};  // no thumb (4)
+    ServoEmulator emu(es);
+    emu.start();
+    DynamixelHand hand(config_for(kXm, emu, 0.02), 0.0);
+    const hal::Status st = hand.configure();
+    EXPECT_EQ(st.code, Code::kFailed);
+    EXPECT_NE(st.message.find("servo 4 (thumb) did not answer"), std::string::npos) << st.message;
+    EXPECT_NE(st.message.find(emu.path()), std::string::npos) << st.message;
+  }
+  {
+    EmulatorSettings es = bus_for(kXm);
+    es.silent_ids = {3};
+    ServoEmulator emu(es);
+    emu.start();
+    DynamixelHand hand(config_for(kXm, emu, 0.02), 0.0);
+    const hal::Status st = hand.configure();
+    EXPECT_NE(st.message.find("servo 3 (left) did not answer"), std::string::npos) << st.message;
+  }
+  {
+    EmulatorSettings es = bus_for(kXm);
+    es.baud = 1000000;  // the bus is at 1 Mbps, the file says 57600
+    ServoEmulator emu(es);
+    emu.start();
+    DynamixelHand hand(config_for(kXm, emu, 0.02), 0.0);
+    const hal::Status st = hand.configure();
+    EXPECT_EQ(st.code, Code::kFailed);
+    EXPECT_NE(st.message.find("no servo answered at 57600 baud"), std::string::npos) << st.message;
+    EXPECT_GT(emu.counters().mismatched_baud_bytes, 0u);
+  }
+  {
+    EmulatorSettings es = bus_for(kMx);  // Protocol 1.0 servos, a Protocol 2.0 file
+    ServoEmulator emu(es);
+    emu.start();
+    DynamixelHand hand(config_for(kXm, emu, 0.02), 0.0);
+    EXPECT_EQ(hand.configure().code, Code::kFailed);
+  }
+}
+
+TEST(Setup, PortErrorsNameThePort) {
+  HandConfig c = cli::load_hardware(kXm, {{"/dev/ttyUSB_no_such_port"}, {"none"}, {}, {}});
+  DynamixelHand hand(c, 0.0);
+  const hal::Status st = hand.configure();
+  EXPECT_EQ(st.code, Code::kFailed);
+  EXPECT_EQ(st.message.rfind("/dev/ttyUSB_no_such_port: no such serial port", 0), 0u) << st.message;
+  // Exclusive: a second program on the same bus is refused.
+  ServoEmulator emu(bus_for(kXm));
+  SerialPort first(emu.path(), 57600);
+  try {
+    SerialPort second(emu.path(), 57600);
+    ADD_FAILURE() << "a second open of the port succeeded";
+  } catch (const SerialError& e) {
+    EXPECT_NE(std::string(e.what()).find("busy"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(SerialPort(emu.path(), 12345), SerialError);
+  try {
+    cli::load_hardware(kXm, {{"/dev/x"}, {"none"}, {}, {12345}});
+    ADD_FAILURE();
+  } catch (const cli::ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("--baud: 12345 is not a supported rate"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Setup, BadHardwareFilesNameTheKey) {
+  const auto dir = std::filesystem::temp_directory_path() / ("ijpf_hw_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ifstream in(kXm);
+  const std::string good((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto expect_error = [&](const std::string& from, const std::string& to, const std::string& key) {
+    const std::string text = good.substr(0, good.find(from)) + to + good.substr(good.find(from) + from.size());
+    ASSERT_NE(good.find(from), std::string::npos) << from;
+    const std::string path = (dir / "hw.yaml").string();
+    std::ofstream(path) << text;
+    try {
+      cli::load_hardware(path);
+      ADD_FAILURE() << "accepted: " << to;
+    } catch (const cli::ScenarioError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(path + ": " + key, 0), 0u) << e.what();
+    }
+  };
+  expect_error("baud: 57600", "baud: fast", "baud");
+  expect_error("{name: right, id: 2,", "{name: right, id: 4,", "fingers[1].id");
+  expect_error("direction: -1,", "direction: 0,", "fingers[2].direction");
+  expect_error("max_rad: 3.83", "max_rad: 6.0", "fingers[2].max_rad");
+  expect_error("{name: thumb, id: 4, direction: 1, open_count: 1106, max_rad: 3.21}", "{name: thumb, id: 4, direction: 1, max_rad: 3.21}",
+               "fingers[0].open_count");
+  expect_error("current_ma: 700", "current_mA: 700", "limits.current_mA");
+  expect_error("servo_model: XM430-W350", "servo_model: AX-12", "servo_model");
+  expect_error("  calibration: hal/config/c920_640x480_nominal.yaml", "", "camera.calibration");
+  try {
+    cli::load_hardware((dir / "none.yaml").string());
+    ADD_FAILURE();
+  } catch (const cli::ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot open the hardware file"), std::string::npos);
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// --- The command line: two processes, the emulator checks the torque -----------------------
+
+struct Child {
+  pid_t pid = -1;
+  int wait() {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    pid = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+};
+
+Child spawn(const std::vector<std::string>& args, const std::string& log) {
+  Child c;
+  c.pid = ::fork();
+  if (c.pid == 0) {
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    ::chdir(IJPF_SOURCE_DIR);
+    ::execv(argv[0], argv.data());
+    std::_Exit(127);
+  }
+  return c;
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (...) {
+  }
+  return j;
+}
+
+TEST(CommandLine, TorqueIsOffAfterSigint) {
+  const auto dir = std::filesystem::temp_directory_path() / ("ijpf_sigint_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string link = (dir / "bus").string(), state = (dir / "state.json").string();
+  Child emu = spawn({IJPF_BINARY, "servo-emulator", "--link", link, "--state", state}, (dir / "emu.log").string());
+  ASSERT_TRUE(wait_for([&] { return std::filesystem::exists(link) && std::filesystem::exists(state); }, 10)) << "no emulator";
+  Child check = spawn({IJPF_BINARY, "servo-check", "--port", link, "--cycles", "0", "--period", "0.01"}, (dir / "check.log").string());
+  auto all_torque = [&](bool on) {
+    const nlohmann::json j = read_json(state);
+    if (!j.contains("servos")) return false;
+    for (const auto& s : j["servos"])
+      if (s["torque"].get<bool>() != on) return false;
+    return true;
+  };
+  ASSERT_TRUE(wait_for([&] { return all_torque(true); }, 10)) << "torque never came on";
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ::kill(check.pid, SIGINT);
+  EXPECT_EQ(check.wait(), 130);
+  EXPECT_TRUE(wait_for([&] { return all_torque(false); }, 5)) << read_json(state).dump();
+  ::kill(emu.pid, SIGTERM);
+  EXPECT_EQ(emu.wait(), 0);
+  const nlohmann::json j = read_json(state);
+  for (const auto& s : j["servos"]) EXPECT_FALSE(s["torque"].get<bool>()) << s.dump();
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CommandLine, SetupErrorsAreOneLineWithExitCode2) {
+  const auto dir = std::filesystem::temp_directory_path() / ("ijpf_errs_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  auto run = [&](const std::vector<std::string>& args, std::string* out) {
+    const std::string log = (dir / "out.log").string();
+    Child c = spawn(args, log);
+    const int rc = c.wait();
+    std::ifstream in(log);
+    *out = std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    return rc;
+  };
+  std::string out;
+  EXPECT_EQ(run({IJPF_BINARY, "servo-check", "--port", "/dev/ttyUSB_missing"}, &out), 2);
+  EXPECT_NE(out.find("/dev/ttyUSB_missing: no such serial port"), std::string::npos) << out;
+  EXPECT_EQ(run({IJPF_BINARY, "run", "scenarios/heart_small.yaml", "--hal", "dynamixel", "--port", "/dev/ttyUSB_missing",
+                 "--out", (dir / "run").string()},
+                &out),
+            2);
+  EXPECT_NE(out.find("/dev/ttyUSB_missing: no such serial port"), std::string::npos) << out;
+  EXPECT_EQ(run({IJPF_BINARY, "servo-check", "--port", "/dev/null", "--baud", "12345"}, &out), 2);
+  EXPECT_NE(out.find("12345 is not a supported rate"), std::string::npos) << out;
+  // A bus without servo 4.
+  ServoEmulator emu(bus_for(kXm));
+  emu.start();
+  (void)emu;
+  EmulatorSettings es = bus_for(kXm);
+  es.ids = {1, 2, 3};
+  ServoEmulator three(es);
+  three.start();
+  EXPECT_EQ(run({IJPF_BINARY, "servo-check", "--port", three.path()}, &out), 2);
+  EXPECT_NE(out.find("servo 4 (thumb) did not answer a ping"), std::string::npos) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 2) << out;  // the header line and the error line
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace ijpf::dynamixel
