@@ -155,9 +155,15 @@ int servo_check(const CheckOptions& o) {
   if (hal::Status st = hand.read(&r, nullptr); !st.ok()) throw std::runtime_error(st.message);
   const Eigen::VectorXd start = r.positions;
   {
-    char b[160];
-    std::snprintf(b, sizeof b, "servo-check: torque on; u = (%.4f, %.4f, %.4f) rad; moving each finger by +-%.3f rad", start[0],
-                  start[1], start[2], o.amplitude);
+    // The encoder counts too: the lab guide finds each finger's open_count with them.
+    char b[256];
+    std::snprintf(b, sizeof b,
+                  "servo-check: torque on; u = (%.4f, %.4f, %.4f) rad = counts (%lld, %lld, %lld) for (%s, %s, %s); moving "
+                  "each finger by +-%.3f rad",
+                  start[0], start[1], start[2], static_cast<long long>(dynamixel::rad_to_counts(cfg.fingers[0], start[0], 4096)),
+                  static_cast<long long>(dynamixel::rad_to_counts(cfg.fingers[1], start[1], 4096)),
+                  static_cast<long long>(dynamixel::rad_to_counts(cfg.fingers[2], start[2], 4096)), cfg.fingers[0].name.c_str(),
+                  cfg.fingers[1].name.c_str(), cfg.fingers[2].name.c_str(), o.amplitude);
     say(b);
   }
   long cycles = 0, failed_reads = 0;

@@ -60,9 +60,15 @@ set_tests_properties(cli.bench_filter_json PROPERTIES LABELS unit)
 
 # The Dynamixel backend: codecs (fast, also unit) and the backend against the emulated bus on a
 # pty (label dynamixel).
-add_executable(ijpf_dynamixel_unit_tests dynamixel/protocol_test.cc)
+add_executable(ijpf_dynamixel_unit_tests dynamixel/calibration_test.cc dynamixel/protocol_test.cc)
+target_compile_definitions(ijpf_dynamixel_unit_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(ijpf_dynamixel_unit_tests PRIVATE ijpf::dynamixel GTest::gtest_main ijpf_options)
-gtest_discover_tests(ijpf_dynamixel_unit_tests PROPERTIES LABELS "unit;dynamixel" DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(ijpf_dynamixel_unit_tests TEST_LIST ijpf_dynamixel_unit_list PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+# Both labels: gtest_discover_tests cannot pass a list as a property value, so a file of our own,
+# included by ctest after the discovered list, sets them.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/dynamixel_unit_labels.cmake
+     "foreach(t IN LISTS ijpf_dynamixel_unit_list)\n  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"unit;dynamixel\")\nendforeach()\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/dynamixel_unit_labels.cmake)
 
 add_executable(ijpf_dynamixel_tests dynamixel/hand_test.cc)
 target_compile_definitions(ijpf_dynamixel_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -41,18 +41,30 @@ CameraIntrinsics load_calibration(const std::string& path) {
     throw std::invalid_argument(path + ": not an OpenCV calibration file (" + e.msg + ")");
   }
   if (!fs.isOpened()) throw std::invalid_argument(path + ": not an OpenCV calibration file");
-  auto need = [&](const char* key) {
+  // Two layouts: calibration.cpp's sample (camera_matrix, distortion_coefficients,
+  // image_width, image_height) and opencv_interactive-calibration's (cameraMatrix, dist_coeffs,
+  // cameraResolution [w, h]).
+  auto need = [&](const char* key, const char* other) {
     cv::FileNode n = fs[key];
+    if (n.empty()) n = fs[other];
     if (n.empty()) throw std::invalid_argument(path + ": " + key + ": missing");
     return n;
   };
   CameraIntrinsics c;
   cv::Mat k, d;
   try {
-    need("image_width") >> c.width;
-    need("image_height") >> c.height;
-    need("camera_matrix") >> k;
-    need("distortion_coefficients") >> d;
+    if (!fs["cameraResolution"].empty() && fs["image_width"].empty()) {
+      std::vector<int> wh;
+      fs["cameraResolution"] >> wh;
+      if (wh.size() != 2) throw std::invalid_argument(path + ": cameraResolution: expected [width, height]");
+      c.width = wh[0];
+      c.height = wh[1];
+    } else {
+      need("image_width", "image_width") >> c.width;
+      need("image_height", "image_height") >> c.height;
+    }
+    need("camera_matrix", "cameraMatrix") >> k;
+    need("distortion_coefficients", "dist_coeffs") >> d;
   } catch (const cv::Exception& e) {
     throw std::invalid_argument(path + ": unreadable entry (" + e.msg + ")");
   }

@@ -1,0 +1,91 @@
+// Camera intrinsics from the files OpenCV's calibration tools write.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/core.hpp>
+
+#include "ijpf/hal/camera.h"
+
+namespace ijpf::hal {
+namespace {
+
+class Calibration : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("ijpf_calib_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string file(const std::string& name) const { return (dir_ / name).string(); }
+  std::filesystem::path dir_;
+};
+
+const cv::Mat kK = (cv::Mat_<double>(3, 3) << 612.5, 0, 321.25, 0, 611.0, 238.75, 0, 0, 1);
+const cv::Mat kD = (cv::Mat_<double>(1, 5) << 0.11, -0.23, 0.001, -0.002, 0.05);
+
+TEST_F(Calibration, TheSampleLayout) {
+  {
+    cv::FileStorage fs(file("c.yaml"), cv::FileStorage::WRITE);
+    fs << "image_width" << 1280 << "image_height" << 720 << "camera_matrix" << kK << "distortion_coefficients" << kD;
+  }
+  const CameraIntrinsics c = load_calibration(file("c.yaml"));
+  EXPECT_EQ(c.width, 1280);
+  EXPECT_EQ(c.height, 720);
+  EXPECT_DOUBLE_EQ(c.fx, 612.5);
+  EXPECT_DOUBLE_EQ(c.fy, 611.0);
+  EXPECT_DOUBLE_EQ(c.cx, 321.25);
+  EXPECT_DOUBLE_EQ(c.cy, 238.75);
+  ASSERT_EQ(c.distortion.size(), 5u);
+  EXPECT_DOUBLE_EQ(c.distortion[1], -0.23);
+}
+
+TEST_F(Calibration, TheInteractiveCalibrationLayout) {
+  {
+    cv::FileStorage fs(file("c.xml"), cv::FileStorage::WRITE);
+    fs << "cameraResolution" << std::vector<int>{640, 480} << "cameraMatrix" << kK << "dist_coeffs" << kD;
+  }
+  const CameraIntrinsics c = load_calibration(file("c.xml"));
+  EXPECT_EQ(c.width, 640);
+  EXPECT_DOUBLE_EQ(c.fx, 612.5);
+  EXPECT_EQ(c.distortion.size(), 5u);
+}
+
+TEST_F(Calibration, TheShippedNominalFileIsTheTwinsPinhole) {
+  const CameraIntrinsics c = load_calibration(std::string(IJPF_SOURCE_DIR) + "/hal/config/c920_640x480_nominal.yaml");
+  const CameraIntrinsics twin;  // the renderer's default camera
+  EXPECT_EQ(c.width, twin.width);
+  EXPECT_EQ(c.height, twin.height);
+  EXPECT_DOUBLE_EQ(c.fx, twin.fx);
+  EXPECT_DOUBLE_EQ(c.cx, twin.cx);
+  EXPECT_DOUBLE_EQ(c.cy, twin.cy);
+}
+
+TEST_F(Calibration, ErrorsNameTheFileAndTheEntry) {
+  auto message = [&](const std::string& path) {
+    try {
+      load_calibration(path);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(message(file("none.yaml")), file("none.yaml") + ": no such calibration file");
+  {
+    cv::FileStorage fs(file("a.yaml"), cv::FileStorage::WRITE);
+    fs << "image_width" << 640 << "image_height" << 480 << "distortion_coefficients" << kD;
+  }
+  EXPECT_EQ(message(file("a.yaml")), file("a.yaml") + ": camera_matrix: missing");
+  {
+    cv::FileStorage fs(file("b.yaml"), cv::FileStorage::WRITE);
+    fs << "image_width" << 640 << "image_height" << 480 << "camera_matrix" << cv::Mat::eye(2, 2, CV_64F)
+       << "distortion_coefficients" << kD;
+  }
+  EXPECT_EQ(message(file("b.yaml")), file("b.yaml") + ": camera_matrix: expected 3 x 3");
+  std::ofstream(file("junk.yaml")) << "this: [is not: {an opencv file\n";
+  EXPECT_EQ(message(file("junk.yaml")).rfind(file("junk.yaml") + ": ", 0), 0u);
+}
+
+}  // namespace
+}  // namespace ijpf::hal
