@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/videoio.hpp>
 #include <stdexcept>
 #include <thread>
@@ -128,9 +130,17 @@ hal::Status DynamixelHand::configure() {
     } catch (const std::invalid_argument& e) {
       return fail(Status::Error(Code::kFailed, std::string("camera calibration: ") + e.what()));
     }
+    // A URL and an image sequence (frame_%04d.png) are not files to look for.
+    const bool url = config_.camera.find("://") != std::string::npos || config_.camera.find('%') != std::string::npos;
+    if (!is_index(config_.camera) && !url && !std::filesystem::exists(config_.camera))
+      return fail(Status::Error(Code::kFailed, "camera " + config_.camera + ": no such device or file"));
     capture_ = std::make_unique<cv::VideoCapture>();
+    // OpenCV's backends log their own attempts (GStreamer, V4L2) as warnings; the one line
+    // that matters is ours.
+    const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
     const bool opened = is_index(config_.camera) ? capture_->open(std::stoi(config_.camera), cv::CAP_ANY)
                                                  : capture_->open(config_.camera, cv::CAP_ANY);
+    cv::utils::logging::setLogLevel(level);
     if (!opened) return fail(Status::Error(Code::kFailed, "camera " + config_.camera + ": cannot open it"));
     capture_->set(cv::CAP_PROP_FRAME_WIDTH, intrinsics_.width);
     capture_->set(cv::CAP_PROP_FRAME_HEIGHT, intrinsics_.height);
