@@ -410,12 +410,18 @@ TEST(CommandLine, SetupErrorsAreOneLineWithExitCode2) {
                 &out),
             2);
   EXPECT_NE(out.find("/dev/ttyUSB_missing: no such serial port"), std::string::npos) << out;
+  {
+    std::ifstream in(kXm);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    text.replace(text.find("retries: 1"), 10, "retries: many");
+    std::ofstream((dir / "bad.yaml").string()) << text;
+  }
+  EXPECT_EQ(run({IJPF_BINARY, "servo-check", "--hardware", (dir / "bad.yaml").string()}, &out), 2);
+  EXPECT_NE(out.find((dir / "bad.yaml").string() + ": bus.retries: expected a number"), std::string::npos) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
   EXPECT_EQ(run({IJPF_BINARY, "servo-check", "--port", "/dev/null", "--baud", "12345"}, &out), 2);
   EXPECT_NE(out.find("12345 is not a supported rate"), std::string::npos) << out;
   // A bus without servo 4.
-  ServoEmulator emu(bus_for(kXm));
-  emu.start();
-  (void)emu;
   EmulatorSettings es = bus_for(kXm);
   es.ids = {1, 2, 3};
   ServoEmulator three(es);

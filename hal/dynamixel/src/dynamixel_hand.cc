@@ -82,6 +82,12 @@ const BusCounters& DynamixelHand::bus_counters() const {
 
 hal::Status DynamixelHand::configure() {
   t0_ = std::chrono::steady_clock::now();
+  // Configuring again starts over: the port is exclusive, so the old one is closed first.
+  if (active_) deactivate();
+  configured_ = false;
+  capture_.reset();
+  bus_.reset();
+  port_.reset();
   try {
     port_ = std::make_unique<SerialPort>(config_.port, config_.baud);
   } catch (const SerialError& e) {

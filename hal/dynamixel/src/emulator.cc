@@ -14,6 +14,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "ijpf/dynamixel/serial_port.h"
+
 namespace ijpf::dynamixel {
 
 struct ServoEmulator::Servo {
@@ -30,29 +32,7 @@ struct ServoEmulator::Reply {
 
 namespace {
 
-speed_t speed_of(int baud) {
-  switch (baud) {
-    case 9600: return B9600;
-    case 19200: return B19200;
-    case 38400: return B38400;
-    case 57600: return B57600;
-    case 115200: return B115200;
-    case 230400: return B230400;
-    case 460800: return B460800;
-    case 500000: return B500000;
-    case 576000: return B576000;
-    case 921600: return B921600;
-    case 1000000: return B1000000;
-    case 1152000: return B1152000;
-    case 1500000: return B1500000;
-    case 2000000: return B2000000;
-    case 2500000: return B2500000;
-    case 3000000: return B3000000;
-    case 3500000: return B3500000;
-    case 4000000: return B4000000;
-  }
-  return 0;
-}
+speed_t speed_of(int baud) { return termios_speed(baud); }
 
 // Register 8 of the XM430 (and 4 of the MX-28, in its own coding) for the baud.
 std::uint8_t baud_register(const ServoModel& m, int baud) {

@@ -44,6 +44,12 @@ const std::vector<int>& supported_bauds() {
   return b;
 }
 
+unsigned int termios_speed(int baud) {
+  for (const Rate& r : rates())
+    if (r.baud == baud) return r.constant;
+  return 0;
+}
+
 std::string supported_bauds_text() {
   std::string s;
   for (int b : supported_bauds()) s += (s.empty() ? "" : ", ") + std::to_string(b);
@@ -51,9 +57,7 @@ std::string supported_bauds_text() {
 }
 
 SerialPort::SerialPort(std::string path, int baud) : path_(std::move(path)), baud_(baud) {
-  speed_t speed = 0;
-  for (const Rate& r : rates())
-    if (r.baud == baud) speed = r.constant;
+  const speed_t speed = termios_speed(baud);
   if (!speed)
     throw SerialError(path_ + ": baud " + std::to_string(baud) + " is not a supported rate (" + supported_bauds_text() + ")");
   fd_ = ::open(path_.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);

@@ -20,6 +20,8 @@ class SerialError : public std::runtime_error {
 const std::vector<int>& supported_bauds();
 // "57600, 115200, ..." for error messages.
 std::string supported_bauds_text();
+// termios's speed_t constant for a baud (B57600, ...); 0 if it has none.
+unsigned int termios_speed(int baud);
 
 class SerialPort {
  public:
