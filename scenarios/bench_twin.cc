@@ -13,6 +13,7 @@
 #include "ijpf/filter/io.h"
 #include "ijpf/filter/rng.h"
 #include "ijpf/sim/grasp.h"
+#include "ijpf/sim/palm_path.h"
 #include "ijpf/sim/twin_jacobian.h"
 
 namespace ijpf::cli {
@@ -96,6 +97,71 @@ int bench_twin(const TwinOptions& o) {
   return 0;
 }
 
+struct ReachOptions {
+  TwinOptions twin;
+  int directions = 8;
+  double length_mm = 15;
+  double square_mm = 15;
+  double spacing_mm = 0.5;
+  double squeeze_n = 30;
+};
+
+// How far each grasp carries the POM parallel to the palm: straight out from the grasp in each
+// direction, and round a square centred on the grasp (issue 3's 15 x 15 mm check). Each path
+// starts from a fresh grasp.
+int bench_reach(const ReachOptions& o) {
+  const sim::HandModel model = sim::load_hand_model(o.twin.hand);
+  sim::WorldSettings ws;
+  ws.gravity_P = Eigen::Vector3d(0, 0, o.twin.mounting == "palm-up" ? -9.81 : 9.81);
+  sim::PalmPathSettings ps;
+  ps.squeeze_tension = o.squeeze_n;
+  nlohmann::json all = nlohmann::json::array();
+  const std::string dir = o.twin.hand.substr(0, o.twin.hand.find_last_of('/') + 1);
+  for (const std::string& name : o.twin.objects) {
+    const sim::ObjectModel object = sim::load_object_model(dir + "objects/" + name + ".urdf");
+    auto run_path = [&](const std::vector<Eigen::Vector2d>& path) {
+      sim::HandWorld world(model, ws);
+      const sim::GraspResult g = sim::establish_grasp(world, object, sim::default_placement(object));
+      if (!g.ok) throw std::runtime_error(name + ": no grasp: " + g.failure);
+      std::vector<double> goals = g.servo_goals;
+      return sim::follow_palm_path(world, &goals, path, ps);
+    };
+    nlohmann::json r{{"object", name}, {"mounting", o.twin.mounting}};
+    nlohmann::json reach = nlohmann::json::array();
+    std::string line;
+    for (int d = 0; d < o.directions; ++d) {
+      const double a = 2 * M_PI * d / o.directions;
+      const sim::PalmPathResult res = run_path(sim::palm_line(a, o.length_mm * 1e-3, o.spacing_mm * 1e-3));
+      const double got = res.pom.empty() ? 0.0 : res.pom.back().head<2>().dot(Eigen::Vector2d(std::cos(a), std::sin(a)));
+      reach.push_back({{"deg", std::round(a * 180 / M_PI * 10) / 10},
+                       {"reach_mm", std::round(got * 1e5) / 100},
+                       {"completed", res.completed},
+                       {"min_tension_n", std::round(res.min_tension * 10) / 10},
+                       {"stopped", res.stopped}});
+      char b[48];
+      std::snprintf(b, sizeof b, " %.0f deg %.1f%s", a * 180 / M_PI, 1e3 * got, res.completed ? "+" : "");
+      line += b;
+    }
+    r["reach"] = reach;
+    if (o.square_mm > 0) {
+      const auto path = sim::palm_square(Eigen::Vector2d::Zero(), o.square_mm * 1e-3, o.spacing_mm * 1e-3);
+      const sim::PalmPathResult res = run_path(path);
+      r["square"] = {{"side_mm", o.square_mm},
+                     {"waypoints", static_cast<int>(path.size())},
+                     {"reached", res.waypoints_reached},
+                     {"completed", res.completed},
+                     {"worst_error_mm", std::round(res.worst_error * 1e5) / 100},
+                     {"stopped", res.stopped}};
+      line += " | square " + std::to_string(res.waypoints_reached) + "/" + std::to_string(path.size());
+    }
+    std::fprintf(stderr, "%s (%s): reach (mm)%s\n", name.c_str(), o.twin.mounting.c_str(), line.c_str());
+    all.push_back(r);
+  }
+  if (!o.twin.out.empty()) filter::write_file_atomically(o.twin.out, all.dump(2) + "\n");
+  std::cout << all.dump() << std::endl;
+  return 0;
+}
+
 }  // namespace
 
 void add_bench_twin(CLI::App& bench, Run* run) {
@@ -111,6 +177,21 @@ void add_bench_twin(CLI::App& bench, Run* run) {
   t->add_option("--seed", o->seed, "Seed of the moves")->capture_default_str();
   t->add_option("--out", o->out, "Also write the JSON here");
   t->callback([run, o] { *run = [o] { return bench_twin(*o); }; });
+
+  CLI::App* r = bench.add_subcommand(
+      "reach", "How far each grasp carries the POM parallel to the palm (lines out from the grasp, a square)");
+  auto q = std::make_shared<ReachOptions>();
+  r->add_option("--hand", q->twin.hand, "Hand description")->check(CLI::ExistingFile)->capture_default_str();
+  r->add_option("--objects", q->twin.objects, "Objects (names in urdf/objects/)")->capture_default_str();
+  r->add_option("--mounting", q->twin.mounting, "palm-up (gravity toward the palm) or turned-over")
+      ->check(CLI::IsMember({"palm-up", "turned-over"}))->capture_default_str();
+  r->add_option("--directions", q->directions, "Lines out from the grasp, evenly spread")->check(CLI::Range(0, 64))->capture_default_str();
+  r->add_option("--length", q->length_mm, "mm of each line")->check(CLI::Range(0.5, 50.0))->capture_default_str();
+  r->add_option("--square", q->square_mm, "mm side of the square round the grasp (0: none)")->check(CLI::Range(0.0, 50.0))->capture_default_str();
+  r->add_option("--spacing", q->spacing_mm, "mm between waypoints")->check(CLI::Range(0.05, 5.0))->capture_default_str();
+  r->add_option("--squeeze", q->squeeze_n, "N: the slackest tendon is held near this")->check(CLI::Range(0.0, 100.0))->capture_default_str();
+  r->add_option("--out", q->twin.out, "Also write the JSON here");
+  r->callback([run, q] { *run = [q] { return bench_reach(*q); }; });
 }
 
 }  // namespace ijpf::cli
