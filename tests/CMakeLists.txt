@@ -74,6 +74,7 @@ add_executable(ijpf_dynamixel_tests dynamixel/hand_test.cc)
 target_compile_definitions(ijpf_dynamixel_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                         IJPF_BINARY="$<TARGET_FILE:ijpf>")
 target_include_directories(ijpf_dynamixel_tests PRIVATE ${PROJECT_SOURCE_DIR}/scenarios)
-target_link_libraries(ijpf_dynamixel_tests PRIVATE ijpf::dynamixel ijpf_scenario nlohmann_json::nlohmann_json GTest::gtest_main ijpf_options)
+target_link_libraries(ijpf_dynamixel_tests PRIVATE ijpf::dynamixel ijpf::sim ijpf_scenario nlohmann_json::nlohmann_json opencv_imgcodecs
+                                                   GTest::gtest_main ijpf_options)
 add_dependencies(ijpf_dynamixel_tests ijpf)
 gtest_discover_tests(ijpf_dynamixel_tests PROPERTIES LABELS dynamixel DISCOVERY_TIMEOUT 60)

@@ -14,9 +14,12 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "hardware.h"
 #include "ijpf/dynamixel/dynamixel_hand.h"
 #include "ijpf/dynamixel/emulator.h"
+#include "ijpf/sim/sim_hand.h"
 
 namespace ijpf::dynamixel {
 namespace {
@@ -429,6 +432,59 @@ TEST(CommandLine, SetupErrorsAreOneLineWithExitCode2) {
   EXPECT_EQ(run({IJPF_BINARY, "servo-check", "--port", three.path()}, &out), 2);
   EXPECT_NE(out.find("servo 4 (thumb) did not answer a ping"), std::string::npos) << out;
   EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 2) << out;  // the header line and the error line
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CommandLine, IdentifyRunsThroughTheDynamixelBackend) {
+  // The identical loop on the other backend: ijpf identify with --hal dynamixel drives the
+  // emulated servos through the pty and reads its camera from files (the twin's palm frames of
+  // the scenario's object, so the tracker finds the tag in every one). The frames do not follow
+  // the servos, so the estimate means nothing: what is checked is the plumbing, end to end.
+  const auto dir = std::filesystem::temp_directory_path() / ("ijpf_e2e_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir / "frames");
+  {
+    sim::SimHandSettings hs;
+    hs.hand_urdf = IJPF_SOURCE_DIR "/urdf/model_o.urdf";
+    hs.object_urdf = IJPF_SOURCE_DIR "/urdf/objects/blue_prism.urdf";
+    sim::SimHand twin(hs);
+    ASSERT_TRUE(twin.configure().ok());
+    ASSERT_TRUE(twin.activate().ok());
+    hal::HandReading r;
+    hal::CameraFrame f;
+    ASSERT_TRUE(twin.read(&r, &f).ok());
+    const Eigen::VectorXd home = r.positions;
+    for (int i = 0; i < 80; ++i) {
+      ASSERT_TRUE(twin.read(&r, &f).ok());
+      char name[64];
+      std::snprintf(name, sizeof name, "f_%04d.png", i);
+      ASSERT_TRUE(cv::imwrite((dir / "frames" / name).string(), f.image));
+      Eigen::VectorXd g = home;
+      g[i % 3] += 0.02 * ((i / 3) % 2 ? 1 : -1);
+      ASSERT_TRUE(twin.write(g).ok());
+    }
+  }
+  EmulatorSettings es = bus_for(kXm);
+  ServoEmulator emu(es);
+  emu.start();
+  const std::string log = (dir / "identify.log").string();
+  Child c = spawn({IJPF_BINARY, "identify", "scenarios/heart_small.yaml", "--hal", "dynamixel", "--port", emu.path(), "--camera",
+                   (dir / "frames" / "f_%04d.png").string(), "--calibration", "hal/config/c920_640x480_nominal.yaml", "--set",
+                   "control.period_s=0.01", "--out", (dir / "id").string()},
+                  log);
+  const int rc = c.wait();
+  std::ifstream in(log);
+  const std::string out((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_TRUE(rc == 0 || rc == 1) << out;  // converged or not: both write jinv.json
+  const nlohmann::json j = read_json((dir / "id" / "jinv.json").string());
+  ASSERT_TRUE(j.contains("jinv")) << out;
+  EXPECT_EQ(j["hal"], "dynamixel");
+  EXPECT_GE(j["iterations"].get<int>(), 3);
+  // Every servo was turned on, moved and left limp; the exploration reached the bus.
+  for (const auto& s : emu.servos()) {
+    EXPECT_FALSE(s.torque) << "servo " << s.id;
+    EXPECT_GE(s.torque_on_count, 1u) << "servo " << s.id;
+  }
+  EXPECT_GT(emu.counters().requests, static_cast<std::uint64_t>(2 * j["iterations"].get<int>()));
   std::filesystem::remove_all(dir);
 }
 
