@@ -15,7 +15,7 @@ dynamixel::HandConfig load_hardware(const std::string& path, const HardwareOverr
   c.source = path;
   bool have_fingers = false, have_port = false, have_limits = false, have_camera = false;
   section(r, root, "", {
-      {"servo_model", [&](auto& n, auto& k) { c.servo_model = r.one_of(n, k, {"XM430-W350", "MX-28"}); }},
+      {"servo_model", [&](auto& n, auto& k) { c.servo_model = r.one_of(n, k, {"XM430-W350", "MX-28", "RX-28"}); }},
       {"port", [&](auto& n, auto& k) { c.port = r.text(n, k); have_port = true; }},
       {"baud", [&](auto& n, auto& k) { c.baud = r.integer(n, k, 9600, 4000000); }},
       {"bus", [&](auto& n, auto& k) {

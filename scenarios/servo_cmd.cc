@@ -160,9 +160,9 @@ int servo_check(const CheckOptions& o) {
     std::snprintf(b, sizeof b,
                   "servo-check: torque on; u = (%.4f, %.4f, %.4f) rad = counts (%lld, %lld, %lld) for (%s, %s, %s); moving "
                   "each finger by +-%.3f rad",
-                  start[0], start[1], start[2], static_cast<long long>(dynamixel::rad_to_counts(cfg.fingers[0], start[0], 4096)),
-                  static_cast<long long>(dynamixel::rad_to_counts(cfg.fingers[1], start[1], 4096)),
-                  static_cast<long long>(dynamixel::rad_to_counts(cfg.fingers[2], start[2], 4096)), cfg.fingers[0].name.c_str(),
+                  start[0], start[1], start[2], static_cast<long long>(dynamixel::rad_to_counts(cfg.fingers[0], start[0], dynamixel::find_model(cfg.servo_model)->counts_per_rev)),
+                  static_cast<long long>(dynamixel::rad_to_counts(cfg.fingers[1], start[1], dynamixel::find_model(cfg.servo_model)->counts_per_rev)),
+                  static_cast<long long>(dynamixel::rad_to_counts(cfg.fingers[2], start[2], dynamixel::find_model(cfg.servo_model)->counts_per_rev)), cfg.fingers[0].name.c_str(),
                   cfg.fingers[1].name.c_str(), cfg.fingers[2].name.c_str(), o.amplitude);
     say(b);
   }
@@ -304,8 +304,8 @@ void add_servo(CLI::App& app, Run* run) {
   CLI::App* c = app.add_subcommand("servo-emulator", "Emulated Dynamixel bus on a pseudo-terminal; prints its path");
   c->add_option("--link", e->link, "Also make this symlink to the pty (e.g. /tmp/model_o)");
   c->add_option("--ids", e->ids, "Servo IDs")->capture_default_str();
-  c->add_option("--model", e->model, "XM430-W350 (Protocol 2.0) or MX-28 (Protocol 1.0)")
-      ->check(CLI::IsMember({"XM430-W350", "MX-28"}))->capture_default_str();
+  c->add_option("--model", e->model, "XM430-W350 (Protocol 2.0), MX-28 or RX-28 (Protocol 1.0)")
+      ->check(CLI::IsMember({"XM430-W350", "MX-28", "RX-28"}))->capture_default_str();
   c->add_option("--baud", e->baud, "The bus's baud (a client at another rate hears nothing)")->capture_default_str();
   c->add_option("--fault-rate", e->fault_rate, "Probability that an answer is faulted")->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();

@@ -1,7 +1,6 @@
-# A Yale OpenHand Model O on MX-28 servos (Protocol 1.0), as ijpf drives it. The RX-28 variant
-# of the hand uses the same file with its own calibration of open_count (RX-28: 1024 counts over
-# 300 degrees, not supported yet). Lab guide: docs/lab-guide.md; the values are openhand_node's
-# Model O defaults, as in model_o_xm430.yaml: check each on your hand.
+# A Yale OpenHand Model O on MX-28 servos (Protocol 1.0), as ijpf drives it (RX-28 servos:
+# model_o_rx28.yaml). Lab guide: docs/lab-guide.md; the values are openhand_node's Model O
+# defaults, as in model_o_xm430.yaml: check each on your hand.
 servo_model: MX-28
 port: /dev/ttyUSB0
 baud: 57600               # MX-28 register 4 = 34 (2 Mbps / (34 + 1))

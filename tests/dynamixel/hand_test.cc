@@ -27,6 +27,7 @@ namespace {
 using Code = hal::Status::Code;
 const std::string kXm = std::string(IJPF_SOURCE_DIR) + "/hal/config/model_o_xm430.yaml";
 const std::string kMx = std::string(IJPF_SOURCE_DIR) + "/hal/config/model_o_mx28.yaml";
+const std::string kRx = std::string(IJPF_SOURCE_DIR) + "/hal/config/model_o_rx28.yaml";
 constexpr double kTwoPi = 2 * M_PI;
 
 HandConfig config_for(const std::string& file, const ServoEmulator& emu, double timeout_s = 0.05, int retries = 0) {
@@ -68,6 +69,8 @@ TEST_P(Lifecycle, ConfigureActivateMoveReadDeactivate) {
   emu.start();
   const HandConfig cfg = config_for(file, emu);
   const bool v2 = cfg.servo_model == "XM430-W350";
+  // Counts per revolution from the e-manuals: 4096 (XM430, MX-28), 1024 over 300 degrees (RX-28).
+  const double cpr = cfg.servo_model == "RX-28" ? 1024 * 360.0 / 300.0 : 4096.0;
   DynamixelHand hand(cfg, 0.0);
   hal::HandReading r;
   EXPECT_EQ(hand.read(&r, nullptr).code, Code::kNotConfigured);
@@ -79,7 +82,7 @@ TEST_P(Lifecycle, ConfigureActivateMoveReadDeactivate) {
   for (const auto& s : emu.servos()) EXPECT_TRUE(s.torque) << "servo " << s.id;
   // Mode and limits went in with torque off (the emulator refuses EEPROM writes otherwise).
   for (const FingerServo& f : cfg.fingers) {
-    const std::int64_t open = f.open_count, closed = f.open_count + f.direction * std::llround(f.max_rad * 4096 / kTwoPi);
+    const std::int64_t open = f.open_count, closed = f.open_count + f.direction * std::llround(f.max_rad * cpr / kTwoPi);
     if (v2) {
       EXPECT_EQ(emu.register_value(f.id, 11, 1), 5u);  // current-based position
       EXPECT_EQ(emu.register_value(f.id, 38, 2), static_cast<std::uint32_t>(std::lround(cfg.current_limit_ma / 2.69)));
@@ -91,12 +94,12 @@ TEST_P(Lifecycle, ConfigureActivateMoveReadDeactivate) {
       EXPECT_EQ(emu.register_value(f.id, 34, 2), static_cast<std::uint32_t>(std::lround(cfg.torque_limit * 1023)));
     }
   }
-  // The abduction goes to 45 degrees: 512 counts from its zero.
-  EXPECT_EQ(emu.servo(cfg.abduction_id).goal, cfg.abduction_zero_count + 512);
+  // The abduction goes to 45 degrees: 512 counts from its zero (RX-28: 153.6, so 154).
+  EXPECT_EQ(emu.servo(cfg.abduction_id).goal, cfg.abduction_zero_count + std::llround(cpr / 8));
 
   // The start: each finger 100 counts closed from open.
   ASSERT_TRUE(hand.read(&r, nullptr).ok());
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(r.positions[i], 100 * kTwoPi / 4096, 1e-12) << cfg.fingers[i].name;
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(r.positions[i], 100 * kTwoPi / cpr, 1e-12) << cfg.fingers[i].name;
 
   // Goals in servo rad become counts; the servos get there at their speed.
   const Eigen::Vector3d goal(0.30, 0.45, 0.60);
@@ -105,15 +108,16 @@ TEST_P(Lifecycle, ConfigureActivateMoveReadDeactivate) {
   ASSERT_TRUE(hand.write(goal).ok());
   for (int i = 0; i < 3; ++i) {
     const FingerServo& f = cfg.fingers[i];
-    EXPECT_TRUE(goal_is(f.id, f.open_count + f.direction * std::llround(goal[i] * 4096 / kTwoPi))) << f.name;
+    EXPECT_TRUE(goal_is(f.id, f.open_count + f.direction * std::llround(goal[i] * cpr / kTwoPi))) << f.name;
   }
-  ASSERT_TRUE(wait_for([&] { return hand.read(&r, nullptr).ok() && (r.positions - goal).cwiseAbs().maxCoeff() < 1e-3; }, 5.0))
+  const double half_count = 0.5 * kTwoPi / cpr + 1e-12;  // goals and readings are whole counts
+  ASSERT_TRUE(wait_for([&] { return hand.read(&r, nullptr).ok() && (r.positions - goal).cwiseAbs().maxCoeff() <= half_count; }, 5.0))
       << r.positions.transpose();
 
   // Clamped to [0, max_rad]; NaN refused and nothing sent.
   ASSERT_TRUE(hand.write(Eigen::Vector3d(100.0, -1.0, 0.6)).ok());
   const FingerServo& thumb = cfg.fingers[0];
-  EXPECT_TRUE(goal_is(thumb.id, thumb.open_count + thumb.direction * std::llround(thumb.max_rad * 4096 / kTwoPi)));
+  EXPECT_TRUE(goal_is(thumb.id, thumb.open_count + thumb.direction * std::llround(thumb.max_rad * cpr / kTwoPi)));
   EXPECT_TRUE(goal_is(cfg.fingers[1].id, cfg.fingers[1].open_count));
   const std::int64_t before = emu.servo(cfg.fingers[2].id).goal;
   EXPECT_EQ(hand.write(Eigen::Vector3d(0.1, NAN, 0.1)).code, Code::kBadInput);
@@ -126,8 +130,9 @@ TEST_P(Lifecycle, ConfigureActivateMoveReadDeactivate) {
   EXPECT_TRUE(hand.deactivate().ok());  // twice is fine
 }
 
-INSTANTIATE_TEST_SUITE_P(ShippedHardwareFiles, Lifecycle, ::testing::Values(kXm, kMx),
-                         [](const auto& info) { return info.param == kXm ? "xm430_protocol2" : "mx28_protocol1"; });
+INSTANTIATE_TEST_SUITE_P(ShippedHardwareFiles, Lifecycle, ::testing::Values(kXm, kMx, kRx), [](const auto& info) {
+  return info.param == kXm ? "xm430_protocol2" : info.param == kMx ? "mx28_protocol1" : "rx28_protocol1";
+});
 
 TEST(Faults, TenThousandCyclesWithOnePercentFaults) {
   // Every read either gives exactly the positions the servos sent, or a status; every injected

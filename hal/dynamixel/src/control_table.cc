@@ -9,6 +9,7 @@ const ServoModel& xm430_w350() {
     s.protocol = Protocol::k2;
     s.model_number = 1020;
     s.counts_per_rev = 4096;
+    s.max_count = 4095;
     s.max_speed_rad_s = 46.0 * 2 * 3.14159265358979 / 60;  // 46 rpm at 12 V
     s.velocity_unit_rpm = 0.229;
     s.model_number_entry = {0, 2};
@@ -37,6 +38,7 @@ const ServoModel& mx28() {
     s.protocol = Protocol::k1;
     s.model_number = 29;
     s.counts_per_rev = 4096;
+    s.max_count = 4095;
     s.max_speed_rad_s = 55.0 * 2 * 3.14159265358979 / 60;  // 55 rpm at 12 V
     s.velocity_unit_rpm = 0.114;
     s.model_number_entry = {0, 2};
@@ -57,9 +59,24 @@ const ServoModel& mx28() {
   return m;
 }
 
+const ServoModel& rx28() {
+  static const ServoModel m = [] {
+    ServoModel s = mx28();
+    s.name = "RX-28";
+    s.model_number = 28;
+    s.counts_per_rev = 1024 * 360.0 / 300.0;  // 0 to 1023 over 300 degrees
+    s.max_count = 1023;
+    s.max_speed_rad_s = 59.9 * 2 * 3.14159265358979 / 60;  // 0.167 s per 60 degrees at 12 V
+    s.velocity_unit_rpm = 0.111;
+    return s;
+  }();
+  return m;
+}
+
 const ServoModel* find_model(const std::string& name) {
   if (name == xm430_w350().name) return &xm430_w350();
   if (name == mx28().name) return &mx28();
+  if (name == rx28().name) return &rx28();
   return nullptr;
 }
 

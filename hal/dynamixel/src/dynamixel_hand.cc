@@ -19,7 +19,7 @@ bool is_index(const std::string& s) { return !s.empty() && s.size() < 4 && std::
 void HandConfig::validate() const {
   auto bad = [&](const std::string& key, const std::string& what) { throw std::invalid_argument(source + ": " + key + ": " + what); };
   const ServoModel* m = find_model(servo_model);
-  if (!m) bad("servo_model", "expected XM430-W350 or MX-28; got '" + servo_model + "'");
+  if (!m) bad("servo_model", "expected XM430-W350, MX-28 or RX-28; got '" + servo_model + "'");
   if (abduction_direction != 1 && abduction_direction != -1) bad("abduction.direction", "expected 1 or -1");
   if (fingers.size() != 3) bad("fingers", "expected 3 finger servos (thumb, right, left); got " + std::to_string(fingers.size()));
   std::vector<int> ids{abduction_id};
@@ -30,12 +30,12 @@ void HandConfig::validate() const {
     if (std::find(ids.begin(), ids.end(), f.id) != ids.end()) bad(k + ".id", "servo ID " + std::to_string(f.id) + " used twice");
     ids.push_back(f.id);
     if (f.direction != 1 && f.direction != -1) bad(k + ".direction", "expected 1 or -1");
-    if (f.open_count < 0 || f.open_count >= m->counts_per_rev) bad(k + ".open_count", "expected 0 to " + std::to_string(m->counts_per_rev - 1));
+    if (f.open_count < 0 || f.open_count > m->max_count) bad(k + ".open_count", "expected 0 to " + std::to_string(m->max_count) + " for " + m->name);
     if (!(f.max_rad > 0)) bad(k + ".max_rad", "expected > 0");
     const std::int64_t end = rad_to_counts(f, f.max_rad, m->counts_per_rev);
-    if (end < 0 || end >= m->counts_per_rev)
-      bad(k + ".max_rad", "the closed end lands at count " + std::to_string(end) + ", outside one turn (0 to " +
-                              std::to_string(m->counts_per_rev - 1) + ")");
+    if (end < 0 || end > m->max_count)
+      bad(k + ".max_rad", "the closed end lands at count " + std::to_string(end) + ", outside the servo's range (0 to " +
+                              std::to_string(m->max_count) + ")");
   }
   if (m->protocol == Protocol::k2 && !(current_limit_ma > 0 && current_limit_ma <= 1193 * 2.69))
     bad("limits.current_ma", "expected 0 to 3209 mA (XM430 Current Limit)");
@@ -44,11 +44,11 @@ void HandConfig::validate() const {
     bad("camera.calibration", "required with a camera (an OpenCV calibration file; see docs/lab-guide.md)");
 }
 
-double counts_to_rad(const FingerServo& f, std::int64_t count, int counts_per_rev) {
+double counts_to_rad(const FingerServo& f, std::int64_t count, double counts_per_rev) {
   return f.direction * static_cast<double>(count - f.open_count) * 2 * M_PI / counts_per_rev;
 }
 
-std::int64_t rad_to_counts(const FingerServo& f, double u, int counts_per_rev) {
+std::int64_t rad_to_counts(const FingerServo& f, double u, double counts_per_rev) {
   return f.open_count + f.direction * std::llround(u * counts_per_rev / (2 * M_PI));
 }
 
@@ -198,9 +198,9 @@ hal::Status DynamixelHand::activate() {
   // EEPROM entries take writes only with torque off.
   for (std::uint8_t id : all_ids())
     if (Status st = bus_->write(id, torque, {0}); !st.ok()) return st.code == Code::kHardwareError ? fail_hardware(st) : fail(st);
-  const int cpr = model_->counts_per_rev;
+  const double cpr = model_->counts_per_rev;
   for (std::uint8_t id : all_ids()) {
-    std::int64_t lo = 0, hi = cpr - 1;
+    std::int64_t lo = 0, hi = model_->max_count;
     for (const FingerServo& f : config_.fingers)
       if (f.id == id) {
         const std::int64_t a = rad_to_counts(f, 0, cpr), b = rad_to_counts(f, f.max_rad, cpr);
@@ -256,14 +256,15 @@ hal::Status DynamixelHand::read(hal::HandReading* reading, hal::CameraFrame* fra
   const Status st = bus_->sync_read(ids, e.address, e.size, &data);
   if (st.code == Code::kHardwareError) return fail_hardware(st);
   if (!st.ok()) return st;
-  const int cpr = model_->counts_per_rev;
+  const double cpr = model_->counts_per_rev;
   Eigen::VectorXd u(static_cast<int>(config_.fingers.size()));
   for (std::size_t i = 0; i < config_.fingers.size(); ++i) {
     std::int64_t c = get_le(data[i].data(), e.size);
     if (e.size == 4) c = static_cast<std::int32_t>(c);
-    if (c < 0 || c >= cpr)
+    if (c < 0 || c > model_->max_count)
       return Status::Error(Code::kFailed, config_.port + ": " + servo_name(config_.fingers[i].id) + " reports position " +
-                                              std::to_string(c) + ", outside one turn (is it in extended position mode?)");
+                                              std::to_string(c) + ", outside 0 to " + std::to_string(model_->max_count) +
+                                              " (is it in extended position mode?)");
     u[static_cast<int>(i)] = counts_to_rad(config_.fingers[i], c, cpr);
   }
   reading->positions = u;
@@ -292,7 +293,7 @@ hal::Status DynamixelHand::write(const Eigen::VectorXd& goals) {
   for (int i = 0; i < goals.size(); ++i)
     if (!std::isfinite(goals[i]))
       return Status::Error(Code::kBadInput, "dynamixel: goal of " + config_.fingers[static_cast<std::size_t>(i)].name + " is not finite");
-  const int cpr = model_->counts_per_rev;
+  const double cpr = model_->counts_per_rev;
   const Entry e = model_->goal_position;
   std::vector<std::pair<std::uint8_t, Bytes>> entries;
   for (std::size_t i = 0; i < config_.fingers.size(); ++i) {

@@ -87,7 +87,7 @@ std::vector<int> parse_ids(const std::string& list) {
 
 ServoEmulator::ServoEmulator(EmulatorSettings settings) : settings_(std::move(settings)) {
   model_ = find_model(settings_.model);
-  if (!model_) throw std::invalid_argument("servo model '" + settings_.model + "': expected XM430-W350 or MX-28");
+  if (!model_) throw std::invalid_argument("servo model '" + settings_.model + "': expected XM430-W350, MX-28 or RX-28");
   if (!speed_of(settings_.baud)) throw std::invalid_argument("baud " + std::to_string(settings_.baud) + ": not a supported rate");
   if (!(settings_.fault_rate >= 0 && settings_.fault_rate <= 1))
     throw std::invalid_argument("fault rate " + std::to_string(settings_.fault_rate) + ": expected 0 to 1");
@@ -117,13 +117,13 @@ ServoEmulator::ServoEmulator(EmulatorSettings settings) : settings_(std::move(se
       t[4] = baud_register(*model_, settings_.baud);
       t[5] = 250;
       put(&t, model_->cw_angle_limit, 0);
-      put(&t, model_->ccw_angle_limit, 4095);
+      put(&t, model_->ccw_angle_limit, static_cast<std::uint32_t>(model_->max_count));
       put(&t, model_->max_torque, 1023);
       put(&t, model_->torque_limit, 1023);
       t[43] = 35;
     }
     const auto init = settings_.initial_positions.find(id);
-    s->state.position = init != settings_.initial_positions.end() ? init->second : 2048;
+    s->state.position = init != settings_.initial_positions.end() ? init->second : (model_->max_count + 1) / 2;
     s->state.goal = std::lround(s->state.position);
     put(&t, model_->present_position, static_cast<std::uint32_t>(s->state.goal));
     put(&t, model_->goal_position, static_cast<std::uint32_t>(s->state.goal));

@@ -19,7 +19,8 @@ struct ServoModel {
   std::string name;
   Protocol protocol;
   std::uint16_t model_number;
-  int counts_per_rev;      // encoder counts per revolution
+  double counts_per_rev;   // encoder counts per revolution (RX-28: 1024 over 300 degrees)
+  int max_count;           // the highest position count
   double max_speed_rad_s;  // no load, 12 V
   double velocity_unit_rpm;  // of the profile velocity / moving speed register
   Entry model_number_entry, operating_mode, current_limit, max_position_limit, min_position_limit,
@@ -34,7 +35,9 @@ struct ServoModel {
 const ServoModel& xm430_w350();
 // MX-28T/R (Protocol 1.0), model number 29.
 const ServoModel& mx28();
-// By name ("XM430-W350", "MX-28"); nullptr if unknown.
+// RX-28 (Protocol 1.0), model number 28: the MX-28's table, 10-bit positions over 300 degrees.
+const ServoModel& rx28();
+// By name ("XM430-W350", "MX-28", "RX-28"); nullptr if unknown.
 const ServoModel* find_model(const std::string& name);
 
 // Hardware Error Status (XM430 address 70) bits, named and joined ("overload, overheating").

@@ -38,7 +38,7 @@ struct FingerServo {
 
 struct HandConfig {
   std::string source;              // the file it came from, for messages
-  std::string servo_model = "XM430-W350";
+  std::string servo_model = "XM430-W350";  // or MX-28, RX-28
   std::string port;                // /dev/ttyUSB0, a udev link, or the emulator's pty
   int baud = 57600;
   BusSettings bus;
@@ -61,8 +61,8 @@ struct HandConfig {
 };
 
 // Counts <-> actuator rad for one finger: u = direction * (count - open_count) * 2 pi / counts.
-double counts_to_rad(const FingerServo& f, std::int64_t count, int counts_per_rev);
-std::int64_t rad_to_counts(const FingerServo& f, double u, int counts_per_rev);
+double counts_to_rad(const FingerServo& f, std::int64_t count, double counts_per_rev);
+std::int64_t rad_to_counts(const FingerServo& f, double u, double counts_per_rev);
 
 class DynamixelHand : public hal::Hand {
  public:
