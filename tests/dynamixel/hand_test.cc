@@ -234,45 +234,44 @@ TEST(Faults, HardwareErrorStopsMotionAndLatches) {
   EXPECT_NE(c.message.find("overload"), std::string::npos) << c.message;
 }
 
+// Configure the shipped XM430 file's hand against a bus set up otherwise: its status, and what
+// the emulator saw.
+struct SetupResult {
+  hal::Status status;
+  std::string port;
+  EmulatorCounters bus;
+};
+SetupResult configure_against(const EmulatorSettings& es) {
+  ServoEmulator emu(es);
+  emu.start();
+  DynamixelHand hand(config_for(kXm, emu, 0.02), 0.0);
+  SetupResult r{hand.configure(), emu.path(), {}};
+  r.bus = emu.counters();
+  return r;
+}
+
 TEST(Setup, MissingSilentAndMismatchedServosAreNamed) {
-  {
-    EmulatorSettings es = bus_for(kXm);
-    es.ids = {1, 2, 3};  // no thumb (4)
-    ServoEmulator emu(es);
-    emu.start();
-    DynamixelHand hand(config_for(kXm, emu, 0.02), 0.0);
-    const hal::Status st = hand.configure();
-    EXPECT_EQ(st.code, Code::kFailed);
-    EXPECT_NE(st.message.find("servo 4 (thumb) did not answer"), std::string::npos) << st.message;
-    EXPECT_NE(st.message.find(emu.path()), std::string::npos) << st.message;
-  }
-  {
-    EmulatorSettings es = bus_for(kXm);
-    es.silent_ids = {3};
-    ServoEmulator emu(es);
-    emu.start();
-    DynamixelHand hand(config_for(kXm, emu, 0.02), 0.0);
-    const hal::Status st = hand.configure();
-    EXPECT_NE(st.message.find("servo 3 (left) did not answer"), std::string::npos) << st.message;
-  }
-  {
-    EmulatorSettings es = bus_for(kXm);
-    es.baud = 1000000;  // the bus is at 1 Mbps, the file says 57600
-    ServoEmulator emu(es);
-    emu.start();
-    DynamixelHand hand(config_for(kXm, emu, 0.02), 0.0);
-    const hal::Status st = hand.configure();
-    EXPECT_EQ(st.code, Code::kFailed);
-    EXPECT_NE(st.message.find("no servo answered at 57600 baud"), std::string::npos) << st.message;
-    EXPECT_GT(emu.counters().mismatched_baud_bytes, 0u);
-  }
-  {
-    EmulatorSettings es = bus_for(kMx);  // Protocol 1.0 servos, a Protocol 2.0 file
-    ServoEmulator emu(es);
-    emu.start();
-    DynamixelHand hand(config_for(kXm, emu, 0.02), 0.0);
-    EXPECT_EQ(hand.configure().code, Code::kFailed);
-  }
+  EmulatorSettings no_thumb = bus_for(kXm);
+  no_thumb.ids = {1, 2, 3};  // no thumb (4)
+  const SetupResult a = configure_against(no_thumb);
+  EXPECT_EQ(a.status.code, Code::kFailed);
+  EXPECT_NE(a.status.message.find("servo 4 (thumb) did not answer"), std::string::npos) << a.status.message;
+  EXPECT_NE(a.status.message.find(a.port), std::string::npos) << a.status.message;
+
+  EmulatorSettings silent = bus_for(kXm);
+  silent.silent_ids = {3};
+  const SetupResult b = configure_against(silent);
+  EXPECT_NE(b.status.message.find("servo 3 (left) did not answer"), std::string::npos) << b.status.message;
+
+  EmulatorSettings fast = bus_for(kXm);
+  fast.baud = 1000000;  // the bus is at 1 Mbps, the file says 57600
+  const SetupResult c = configure_against(fast);
+  EXPECT_EQ(c.status.code, Code::kFailed);
+  EXPECT_NE(c.status.message.find("no servo answered at 57600 baud"), std::string::npos) << c.status.message;
+  EXPECT_GT(c.bus.mismatched_baud_bytes, 0u);
+
+  // Protocol 1.0 servos, a Protocol 2.0 file.
+  EXPECT_EQ(configure_against(bus_for(kMx)).status.code, Code::kFailed);
 }
 
 TEST(Setup, PortErrorsNameThePort) {
