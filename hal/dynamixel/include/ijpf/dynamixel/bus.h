@@ -57,8 +57,8 @@ class Bus {
   void broadcast_torque_off(std::uint16_t torque_address);
 
  private:
-  // Sends `packet` and collects one status from each of `ids`, in order. `lengths` is the
-  // parameter count expected of each (-1: any).
+  // Sends `packet` and collects one status from each of `ids` (any order). `length` is the
+  // parameter count expected of each reply (-1: any).
   hal::Status transact(const Bytes& packet, const std::vector<std::uint8_t>& ids, int length, std::vector<Packet>* replies,
                        const std::string& what);
   hal::Status attempt(const Bytes& packet, const std::vector<std::uint8_t>& ids, int length, std::vector<Packet>* replies,
