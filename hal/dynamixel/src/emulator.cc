@@ -32,7 +32,6 @@ struct ServoEmulator::Reply {
 
 namespace {
 
-speed_t speed_of(int baud) { return termios_speed(baud); }
 
 // Register 8 of the XM430 (and 4 of the MX-28, in its own coding) for the baud.
 std::uint8_t baud_register(const ServoModel& m, int baud) {
@@ -88,7 +87,7 @@ std::vector<int> parse_ids(const std::string& list) {
 ServoEmulator::ServoEmulator(EmulatorSettings settings) : settings_(std::move(settings)) {
   model_ = find_model(settings_.model);
   if (!model_) throw std::invalid_argument("servo model '" + settings_.model + "': expected XM430-W350, MX-28 or RX-28");
-  if (!speed_of(settings_.baud)) throw std::invalid_argument("baud " + std::to_string(settings_.baud) + ": not a supported rate");
+  if (!termios_speed(settings_.baud)) throw std::invalid_argument("baud " + std::to_string(settings_.baud) + ": not a supported rate");
   if (!(settings_.fault_rate >= 0 && settings_.fault_rate <= 1))
     throw std::invalid_argument("fault rate " + std::to_string(settings_.fault_rate) + ": expected 0 to 1");
   parser_ = std::make_unique<Parser>(model_->protocol);
@@ -144,8 +143,8 @@ ServoEmulator::ServoEmulator(EmulatorSettings settings) : settings_(std::move(se
   termios t{};
   ::tcgetattr(slave_, &t);
   ::cfmakeraw(&t);
-  ::cfsetispeed(&t, speed_of(settings_.baud));
-  ::cfsetospeed(&t, speed_of(settings_.baud));
+  ::cfsetispeed(&t, termios_speed(settings_.baud));
+  ::cfsetospeed(&t, termios_speed(settings_.baud));
   ::tcsetattr(slave_, TCSANOW, &t);
   ::fcntl(master_, F_SETFL, ::fcntl(master_, F_GETFL) | O_NONBLOCK);
 
@@ -280,7 +279,7 @@ void ServoEmulator::poll_once(int timeout_ms) {
   // The line's baud is what the client set on the slave: at another rate a real servo would
   // hear only framing errors.
   termios t{};
-  if (::tcgetattr(slave_, &t) == 0 && ::cfgetospeed(&t) != speed_of(settings_.baud)) {
+  if (::tcgetattr(slave_, &t) == 0 && ::cfgetospeed(&t) != termios_speed(settings_.baud)) {
     counters_.mismatched_baud_bytes += static_cast<std::uint64_t>(n);
     return;
   }
