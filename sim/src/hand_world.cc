@@ -413,4 +413,51 @@ std::vector<int> HandWorld::object_contacts() const {
   return links;
 }
 
+std::vector<HandWorld::ContactForce> HandWorld::object_contact_forces() const {
+  const Impl& m = *impl_;
+  std::vector<ContactForce> out;
+  if (!m.object_body) return out;
+  auto e = [](const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); };
+  btDispatcher* d = m.world->getDispatcher();
+  for (int i = 0; i < d->getNumManifolds(); ++i) {
+    const btPersistentManifold* pm = d->getManifoldByIndexInternal(i);
+    // The solver pushes body 0 along the normal (on body 1, pointing at body 0) and the
+    // friction directions, body 1 the other way.
+    double sign = 0.0;
+    const btCollisionObject* other = nullptr;
+    if (pm->getBody0() == m.object_body.get()) other = pm->getBody1(), sign = 1.0;
+    else if (pm->getBody1() == m.object_body.get()) other = pm->getBody0(), sign = -1.0;
+    const auto* col = other ? btMultiBodyLinkCollider::upcast(other) : nullptr;
+    if (col == nullptr) continue;
+    int link = -1;
+    for (std::size_t l = 0; l < m.bullet_link.size(); ++l)
+      if (m.bullet_link[l] == col->m_link && m.bullet_link[l] != -2) link = static_cast<int>(l);
+    if (link < 0) continue;
+    ContactForce sum;
+    sum.link = link;
+    for (int c = 0; c < pm->getNumContacts(); ++c) {
+      const btManifoldPoint& cp = pm->getContactPoint(c);
+      const double fn = cp.getAppliedImpulse() / m.dt;
+      sum.force_P += sign / m.dt *
+                     (e(cp.m_normalWorldOnB) * cp.getAppliedImpulse() +
+                      e(cp.m_lateralFrictionDir1) * cp.m_appliedImpulseLateral1 +
+                      e(cp.m_lateralFrictionDir2) * cp.m_appliedImpulseLateral2);
+      sum.normal_force += fn;
+      sum.point_P += fn * e(cp.getPositionWorldOnA() + cp.getPositionWorldOnB()) / 2;
+    }
+    if (sum.normal_force <= 0.0) continue;
+    auto it = std::find_if(out.begin(), out.end(), [&](const ContactForce& f) { return f.link == link; });
+    if (it == out.end()) {
+      sum.point_P /= sum.normal_force;
+      out.push_back(sum);
+    } else {
+      it->point_P = (it->normal_force * it->point_P + sum.point_P) / (it->normal_force + sum.normal_force);
+      it->normal_force += sum.normal_force;
+      it->force_P += sum.force_P;
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const ContactForce& a, const ContactForce& b) { return a.link < b.link; });
+  return out;
+}
+
 }  // namespace ijpf::sim

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "ijpf/sim/grasp.h"
 #include "ijpf/sim/hand_model.h"
 #include "ijpf/sim/hand_world.h"
 
@@ -137,6 +138,69 @@ TEST(FingerStatics, BulletLinkPosesMatchTheUrdfChain) {
     EXPECT_LT((a.linear() - b.linear()).norm(), 1e-9) << model.links[l].name;
   }
 }
+
+// Statics in a grasp, from the solver's contact forces (HandWorld::object_contact_forces):
+// each finger joint balances its tendon and spring torque r_i T - k_i (q_i - q_i0) against the
+// moments of the links' weights and of the forces the object presses back with, and the object
+// balances its weight against the contact forces. Expected values come from the URDF's tendon
+// parameters, the link masses and gravity; the contact forces come out of Bullet's solver, so
+// a sign, frame or friction-direction slip in either shows up here.
+struct StaticsCase {
+  const char* object;
+  double gravity_z;
+};
+
+class GraspStatics : public ::testing::TestWithParam<StaticsCase> {};
+
+TEST_P(GraspStatics, EveryJointAndTheObjectBalance) {
+  const HandModel model = load_hand_model(kUrdf);
+  const ObjectModel object =
+      load_object_model(std::string(IJPF_SOURCE_DIR "/urdf/objects/") + GetParam().object + ".urdf");
+  WorldSettings s;
+  s.gravity_P = Eigen::Vector3d(0, 0, GetParam().gravity_z);
+  HandWorld world(model, s);
+  const GraspResult g = establish_grasp(world, object, default_placement(object));
+  ASSERT_TRUE(g.ok) << g.failure;
+  world.step(500);
+  const std::vector<HandWorld::ContactForce> forces = world.object_contact_forces();
+
+  Eigen::Vector3d total = Eigen::Vector3d::Zero();
+  for (const HandWorld::ContactForce& c : forces) {
+    EXPECT_GT(c.normal_force, 0.0);
+    total += c.force_P;
+  }
+  const Eigen::Vector3d weight = object.link.mass * s.gravity_P;
+  EXPECT_LT((total + weight).norm(), 0.02 * weight.norm()) << "contacts " << total.transpose();
+
+  for (const Tendon& t : model.tendons) {
+    const double T = world.tendon_tension(static_cast<int>(&t - model.tendons.data()));
+    for (std::size_t i = 0; i < t.pulleys.size(); ++i) {
+      const Pulley& p = t.pulleys[i];
+      const JointModel& j = model.joints[p.joint];
+      const Eigen::Isometry3d X = world.link_pose(j.child_link);
+      const Eigen::Vector3d o = X.translation(), axis = X.linear() * j.axis;
+      const double drive = p.moment_arm * T - p.spring_stiffness * (world.joint_angle(p.joint) - p.rest_angle);
+      double load = 0.0;  // moments about the joint of everything the links beyond it carry
+      for (std::size_t k = i; k < t.pulleys.size(); ++k) {
+        const int l = model.joints[t.pulleys[k].joint].child_link;
+        const Eigen::Vector3d com = world.link_pose(l) * model.links[l].X_LI.translation();
+        load += (com - o).cross(model.links[l].mass * s.gravity_P).dot(axis);
+        for (const HandWorld::ContactForce& c : forces)
+          if (c.link == l) load += (c.point_P - o).cross(-c.force_P).dot(axis);
+      }
+      EXPECT_GT(drive, 0.0) << j.name;
+      EXPECT_NEAR(drive + load, 0.0, 0.02 * drive) << j.name << ": drive " << drive << " N m";
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Objects, GraspStatics,
+                         ::testing::Values(StaticsCase{"blue_prism", -9.81},
+                                           StaticsCase{"yellow_cylinder", 9.81},
+                                           StaticsCase{"yellow_pear", -9.81}),
+                         [](const ::testing::TestParamInfo<StaticsCase>& i) {
+                           return std::string(i.param.object) + (i.param.gravity_z < 0 ? "_palm_up" : "_turned_over");
+                         });
 
 }  // namespace
 }  // namespace ijpf::sim

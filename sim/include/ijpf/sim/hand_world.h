@@ -73,6 +73,18 @@ class HandWorld {
   Eigen::Vector3d object_velocity() const;  // m/s, of its centre
   // Model links touching the object now (contact points closer than 0.5 mm).
   std::vector<int> object_contacts() const;
+  // Contact forces on the object from the solver's impulses of the last step, one entry per
+  // touching link: the link, the total force it exerts on the object (palm frame, N: normal
+  // push and friction), the normal part's magnitude, and the point where the force acts
+  // (the contact points' mean weighted by their normal forces). Ground truth for statics
+  // tests and grasp diagnostics; a real hand has no such sensor.
+  struct ContactForce {
+    int link = -1;
+    Eigen::Vector3d force_P = Eigen::Vector3d::Zero();
+    double normal_force = 0.0;
+    Eigen::Vector3d point_P = Eigen::Vector3d::Zero();
+  };
+  std::vector<ContactForce> object_contact_forces() const;
 
  private:
   struct Impl;
