@@ -26,6 +26,7 @@ struct TwinOptions {
   std::string mounting = "palm-up";
   int moves = 500;
   uint64_t seed = 1;
+  sim::GraspSettings grasp;
   std::string out;
 };
 
@@ -50,7 +51,7 @@ int bench_twin(const TwinOptions& o) {
     sim::HandWorld world(model, ws);
     const auto t0 = std::chrono::steady_clock::now();
     const double s0 = world.time();
-    const sim::GraspResult g = sim::establish_grasp(world, object, sim::default_placement(object));
+    const sim::GraspResult g = sim::establish_grasp(world, object, sim::default_placement(object), o.grasp);
     nlohmann::json r;
     r["object"] = name;
     r["mounting"] = o.mounting;
@@ -103,7 +104,11 @@ struct ReachOptions {
   double length_mm = 15;
   double square_mm = 15;
   double spacing_mm = 0.5;
-  double squeeze_n = 30;
+  // The square's search (sim::search_square): each squeeze tension, from each first corner,
+  // each way round, until a try completes. The lines use the first squeeze tension.
+  std::vector<double> squeeze_n = sim::SquareSearch().squeeze_tensions;
+  std::vector<int> first_corners = sim::SquareSearch().first_corners;
+  bool one_way = false;
 };
 
 // How far each grasp carries the POM parallel to the palm: straight out from the grasp in each
@@ -114,24 +119,24 @@ int bench_reach(const ReachOptions& o) {
   sim::WorldSettings ws;
   ws.gravity_P = Eigen::Vector3d(0, 0, o.twin.mounting == "palm-up" ? -9.81 : 9.81);
   sim::PalmPathSettings ps;
-  ps.squeeze_tension = o.squeeze_n;
+  ps.squeeze_tension = o.squeeze_n.front();
   nlohmann::json all = nlohmann::json::array();
   const std::string dir = o.twin.hand.substr(0, o.twin.hand.find_last_of('/') + 1);
   for (const std::string& name : o.twin.objects) {
     const sim::ObjectModel object = sim::load_object_model(dir + "objects/" + name + ".urdf");
-    auto run_path = [&](const std::vector<Eigen::Vector2d>& path) {
+    auto run_path = [&](const std::vector<Eigen::Vector2d>& path, const sim::PalmPathSettings& settings) {  // a fresh grasp
       sim::HandWorld world(model, ws);
-      const sim::GraspResult g = sim::establish_grasp(world, object, sim::default_placement(object));
+      const sim::GraspResult g = sim::establish_grasp(world, object, sim::default_placement(object), o.twin.grasp);
       if (!g.ok) throw std::runtime_error(name + ": no grasp: " + g.failure);
       std::vector<double> goals = g.servo_goals;
-      return sim::follow_palm_path(world, &goals, path, ps);
+      return sim::follow_palm_path(world, &goals, path, settings);
     };
     nlohmann::json r{{"object", name}, {"mounting", o.twin.mounting}};
     nlohmann::json reach = nlohmann::json::array();
     std::string line;
     for (int d = 0; d < o.directions; ++d) {
       const double a = 2 * M_PI * d / o.directions;
-      const sim::PalmPathResult res = run_path(sim::palm_line(a, o.length_mm * 1e-3, o.spacing_mm * 1e-3));
+      const sim::PalmPathResult res = run_path(sim::palm_line(a, o.length_mm * 1e-3, o.spacing_mm * 1e-3), ps);
       const double got = res.pom.empty() ? 0.0 : res.pom.back().head<2>().dot(Eigen::Vector2d(std::cos(a), std::sin(a)));
       reach.push_back({{"deg", std::round(a * 180 / M_PI * 10) / 10},
                        {"reach_mm", std::round(got * 1e5) / 100},
@@ -144,15 +149,32 @@ int bench_reach(const ReachOptions& o) {
     }
     r["reach"] = reach;
     if (o.square_mm > 0) {
-      const auto path = sim::palm_square(Eigen::Vector2d::Zero(), o.square_mm * 1e-3, o.spacing_mm * 1e-3);
-      const sim::PalmPathResult res = run_path(path);
+      sim::SquareSearch search;
+      search.side = o.square_mm * 1e-3;
+      search.spacing = o.spacing_mm * 1e-3;
+      search.squeeze_tensions = o.squeeze_n;
+      search.first_corners = o.first_corners;
+      search.both_ways = !o.one_way;
+      int n = 0;
+      const sim::SquareCrossing sc = sim::search_square(
+          model, object, ws, o.twin.grasp, ps, search, [&](const sim::SquareTry& t) {
+            std::fprintf(stderr, "%s: square try %d (squeeze %g N, from corner %d%s): %d/%d waypoints\n", name.c_str(),
+                         ++n, t.squeeze_tension, t.first_corner, t.clockwise ? ", clockwise" : "",
+                         t.result.waypoints_reached, t.waypoints);
+          });
+      const sim::SquareTry& t = sc.best;
       r["square"] = {{"side_mm", o.square_mm},
-                     {"waypoints", static_cast<int>(path.size())},
-                     {"reached", res.waypoints_reached},
-                     {"completed", res.completed},
-                     {"worst_error_mm", std::round(res.worst_error * 1e5) / 100},
-                     {"stopped", res.stopped}};
-      line += " | square " + std::to_string(res.waypoints_reached) + "/" + std::to_string(path.size());
+                     {"waypoints", t.waypoints},
+                     {"reached", t.result.waypoints_reached},
+                     {"completed", t.result.completed},
+                     {"worst_error_mm", std::round(t.result.worst_error * 1e5) / 100},
+                     {"squeeze_n", t.squeeze_tension},
+                     {"first_corner", t.first_corner},
+                     {"clockwise", t.clockwise},
+                     {"tries", sc.tries},
+                     {"stopped", t.result.stopped}};
+      line += " | square " + std::to_string(t.result.waypoints_reached) + "/" + std::to_string(t.waypoints) + " (" +
+              std::to_string(sc.tries) + (sc.tries == 1 ? " try)" : " tries)");
     }
     std::fprintf(stderr, "%s (%s): reach (mm)%s\n", name.c_str(), o.twin.mounting.c_str(), line.c_str());
     all.push_back(r);
@@ -175,6 +197,8 @@ void add_bench_twin(CLI::App& bench, Run* run) {
   t->add_option("--moves", o->moves, "Random +-0.02 rad moves")->check(CLI::Range(0, 1000000))
       ->capture_default_str();
   t->add_option("--seed", o->seed, "Seed of the moves")->capture_default_str();
+  t->add_option("--holding-tension", o->grasp.holding_tension, "N per tendon that closing stops at")
+      ->check(CLI::Range(1.0, 300.0))->capture_default_str();
   t->add_option("--out", o->out, "Also write the JSON here");
   t->callback([run, o] { *run = [o] { return bench_twin(*o); }; });
 
@@ -189,7 +213,14 @@ void add_bench_twin(CLI::App& bench, Run* run) {
   r->add_option("--length", q->length_mm, "mm of each line")->check(CLI::Range(0.5, 50.0))->capture_default_str();
   r->add_option("--square", q->square_mm, "mm side of the square round the grasp (0: none)")->check(CLI::Range(0.0, 50.0))->capture_default_str();
   r->add_option("--spacing", q->spacing_mm, "mm between waypoints")->check(CLI::Range(0.05, 5.0))->capture_default_str();
-  r->add_option("--squeeze", q->squeeze_n, "N: the slackest tendon is held near this")->check(CLI::Range(0.0, 100.0))->capture_default_str();
+  r->add_option("--holding-tension", q->twin.grasp.holding_tension, "N per tendon that closing stops at")
+      ->check(CLI::Range(1.0, 300.0))->capture_default_str();
+  r->add_option("--squeeze", q->squeeze_n, "N: the slackest tendon is held near this (several: the square tries each)")
+      ->check(CLI::Range(0.0, 100.0))->capture_default_str();
+  r->add_option("--first-corner", q->first_corners,
+                "Corners the square goes round from (0 -x -y, 1 +x -y, 2 +x +y, 3 -x +y; several: each is tried)")
+      ->check(CLI::Range(0, 3))->capture_default_str();
+  r->add_flag("--one-way", q->one_way, "Try the square counter-clockwise only");
   r->add_option("--out", q->twin.out, "Also write the JSON here");
   r->callback([run, q] { *run = [q] { return bench_reach(*q); }; });
 }

@@ -58,7 +58,13 @@
          toward the palm centre (the finger frame's +x). -->
     <origin xyz="0 0 0.0194"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.1" upper="3.0" effort="10" velocity="10"/>
+    <!-- Proximal range [EST]: the stop that keeps the finger from leaning outward is not
+         published (the gazebo model's -0.1 rad is a tuned value). At -0.1 the fingers holding a
+         35 to 50 mm object stand nearly straight against it, and a finger the object tilts
+         toward cannot give way: the POM went 2 to 8 mm from the grasp. At -0.35 (20 deg) with the
+         softer distal spring below, every object crosses a 15 x 15 mm square (BENCHMARKS.md,
+         twin sweep 2026-12-14). The same range on all three fingers. -->
+    <limit lower="-0.35" upper="3.0" effort="10" velocity="10"/>
   </joint>
   <link name="thumb_proximal">
     <inertial>
@@ -127,7 +133,7 @@
          toward the palm centre (the finger frame's +x). -->
     <origin xyz="0 0 0.0194"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.1" upper="3.0" effort="10" velocity="10"/>
+    <limit lower="-0.35" upper="3.0" effort="10" velocity="10"/>  <!-- [EST], as the thumb's -->
   </joint>
   <link name="right_proximal">
     <inertial>
@@ -196,7 +202,7 @@
          toward the palm centre (the finger frame's +x). -->
     <origin xyz="0 0 0.0194"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.1" upper="3.0" effort="10" velocity="10"/>
+    <limit lower="-0.35" upper="3.0" effort="10" velocity="10"/>  <!-- [EST], as the thumb's -->
   </joint>
   <link name="left_proximal">
     <inertial>
@@ -239,24 +245,31 @@
 
   <!-- Tendons: one per finger, from a spool of radius 10.5 mm [CAD] over the proximal and distal
        joints, moment arms 3.5 and 4.1 mm [EST from CAD]. Tendon stiffness 20000 N/m, joint springs
-       0.003 and 0.4 N m/rad, rest angles 0 and damping: all [EST]. The distal spring is much
+       0.003 and 0.22 N m/rad, rest angles 0 and damping: all [EST]. The distal spring is much
        stiffer than the proximal one so that in a fingertip grasp the distal joint does not fold
        the pad in and push the proximal joint onto its limit (with 0.1 it did, on a 50 mm
-       cylinder); a stiffer tendon turns a servo move into a larger change of tension, so the
-       object moves more per actuator rad (5000 N/m gave 4 to 6 mm/rad, 20000 N/m with a 40 N
-       holding tension 10 to 33 mm/rad). Tension
+       cylinder). With a pad at the fingertip the proximal torque balance sets the grip,
+       F = r_p T / (lever), and the distal one the curl, q_d ~ T (r_d - r_p l_d / l_p) / k_d: at
+       40 N, 0.4 N m/rad left the distal at 0.27 rad and the fingers straight, at their full
+       height, so the finger on the side of the object that a tilt lifts could not follow it;
+       0.22 curls them to about 0.46 rad (the proximal joints leaning out by up to 0.14 rad), the
+       pads about 4 mm below where straight fingers hold them, and every object crosses a
+       15 x 15 mm square (0.12 to 0.18 and 0.25 gave 6 or 7 of 8 objects, twin sweep
+       2026-12-14). A stiffer tendon turns a servo move into a larger change of tension,
+       so the object moves more per actuator rad (5000 N/m gave 4 to 6 mm/rad, 20000 N/m with a
+       40 N holding tension 10 to 33 mm/rad). Tension
        T = stiffness * max(0, spool_radius * (theta - slack_angle) - sum moment_arm * angle). -->
   <ijpf:tendon name="thumb" actuator="thumb" spool_radius="0.0105" stiffness="20000" slack_angle="0">
     <ijpf:pulley joint="thumb_proximal" moment_arm="0.0035" spring_stiffness="0.003" rest_angle="0" damping="0.0002"/>
-    <ijpf:pulley joint="thumb_distal" moment_arm="0.0041" spring_stiffness="0.4" rest_angle="0" damping="0.0002"/>
+    <ijpf:pulley joint="thumb_distal" moment_arm="0.0041" spring_stiffness="0.22" rest_angle="0" damping="0.0002"/>
   </ijpf:tendon>
   <ijpf:tendon name="right" actuator="right" spool_radius="0.0105" stiffness="20000" slack_angle="0">
     <ijpf:pulley joint="right_proximal" moment_arm="0.0035" spring_stiffness="0.003" rest_angle="0" damping="0.0002"/>
-    <ijpf:pulley joint="right_distal" moment_arm="0.0041" spring_stiffness="0.4" rest_angle="0" damping="0.0002"/>
+    <ijpf:pulley joint="right_distal" moment_arm="0.0041" spring_stiffness="0.22" rest_angle="0" damping="0.0002"/>
   </ijpf:tendon>
   <ijpf:tendon name="left" actuator="left" spool_radius="0.0105" stiffness="20000" slack_angle="0">
     <ijpf:pulley joint="left_proximal" moment_arm="0.0035" spring_stiffness="0.003" rest_angle="0" damping="0.0002"/>
-    <ijpf:pulley joint="left_distal" moment_arm="0.0041" spring_stiffness="0.4" rest_angle="0" damping="0.0002"/>
+    <ijpf:pulley joint="left_distal" moment_arm="0.0041" spring_stiffness="0.22" rest_angle="0" damping="0.0002"/>
   </ijpf:tendon>
   <!-- The abduction actuator turns both swivels; held at 45 degrees in the paper's experiments. -->
   <ijpf:abduction actuator="abduction" joint="right_swivel" hold_angle="0.7853981633974483"/>

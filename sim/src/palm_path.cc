@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "ijpf/sim/twin_jacobian.h"
 
@@ -75,15 +76,16 @@ std::vector<Eigen::Vector2d> palm_line(double angle, double length, double spaci
   return w;
 }
 
-std::vector<Eigen::Vector2d> palm_square(const Eigen::Vector2d& centre, double side, double spacing) {
+std::vector<Eigen::Vector2d> palm_square(const Eigen::Vector2d& centre, double side, double spacing,
+                                         int first_corner, bool clockwise) {
   const double h = side / 2;
-  const std::vector<Eigen::Vector2d> corners = {centre,
-                                                centre + Eigen::Vector2d(-h, -h),
-                                                centre + Eigen::Vector2d(h, -h),
-                                                centre + Eigen::Vector2d(h, h),
-                                                centre + Eigen::Vector2d(-h, h),
-                                                centre + Eigen::Vector2d(-h, -h),
-                                                centre};
+  const Eigen::Vector2d corner[4] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
+  std::vector<Eigen::Vector2d> corners = {centre};
+  for (int i = 0; i <= 4; ++i) {
+    const int c = ((first_corner + (clockwise ? -i : i)) % 4 + 4) % 4;
+    corners.push_back(centre + corner[c]);
+  }
+  corners.push_back(centre);
   std::vector<Eigen::Vector2d> w;
   Eigen::Vector2d from = Eigen::Vector2d::Zero();
   for (const Eigen::Vector2d& to : corners) {
@@ -92,6 +94,35 @@ std::vector<Eigen::Vector2d> palm_square(const Eigen::Vector2d& centre, double s
     from = to;
   }
   return w;
+}
+
+SquareCrossing search_square(const HandModel& model, const ObjectModel& object, const WorldSettings& ws,
+                             const GraspSettings& grasp, const PalmPathSettings& path, const SquareSearch& search,
+                             const std::function<void(const SquareTry&)>& progress) {
+  SquareCrossing out;
+  out.best.result.waypoints_reached = -1;
+  for (double squeeze : search.squeeze_tensions)
+    for (int corner : search.first_corners)
+      for (int way = 0; way < (search.both_ways ? 2 : 1); ++way) {
+        SquareTry t;
+        t.squeeze_tension = squeeze;
+        t.first_corner = corner;
+        t.clockwise = way == 1;
+        const auto waypoints = palm_square(Eigen::Vector2d::Zero(), search.side, search.spacing, corner, t.clockwise);
+        t.waypoints = static_cast<int>(waypoints.size());
+        HandWorld world(model, ws);
+        const GraspResult g = establish_grasp(world, object, default_placement(object), grasp);
+        if (!g.ok) throw std::runtime_error(object.name + ": no grasp: " + g.failure);
+        std::vector<double> goals = g.servo_goals;
+        PalmPathSettings settings = path;
+        settings.squeeze_tension = squeeze;
+        t.result = follow_palm_path(world, &goals, waypoints, settings);
+        ++out.tries;
+        if (progress) progress(t);
+        if (t.result.waypoints_reached > out.best.result.waypoints_reached) out.best = t;
+        if (t.result.completed) return out;
+      }
+  return out;
 }
 
 }  // namespace ijpf::sim

@@ -162,36 +162,46 @@ TEST_P(GraspStatics, EveryJointAndTheObjectBalance) {
   const GraspResult g = establish_grasp(world, object, default_placement(object));
   ASSERT_TRUE(g.ok) << g.failure;
   world.step(500);
-  const std::vector<HandWorld::ContactForce> forces = world.object_contact_forces();
-
+  // The object never quite stops (the solver leaves it trembling at 0.1 to 0.5 mm/s, forces
+  // +-5% of its weight from step to step), so the balances are of means over 0.5 s: what
+  // momentum says must hold on average.
+  const int steps = 500;
   Eigen::Vector3d total = Eigen::Vector3d::Zero();
-  for (const HandWorld::ContactForce& c : forces) {
-    EXPECT_GT(c.normal_force, 0.0);
-    total += c.force_P;
+  std::vector<double> drive(model.joints.size(), 0.0), load(model.joints.size(), 0.0);
+  for (int k = 0; k < steps; ++k) {
+    world.step();
+    const std::vector<HandWorld::ContactForce> forces = world.object_contact_forces();
+    for (const HandWorld::ContactForce& c : forces) {
+      EXPECT_GT(c.normal_force, 0.0);
+      total += c.force_P / steps;
+    }
+    for (const Tendon& t : model.tendons) {
+      const double T = world.tendon_tension(static_cast<int>(&t - model.tendons.data()));
+      for (std::size_t i = 0; i < t.pulleys.size(); ++i) {
+        const Pulley& p = t.pulleys[i];
+        const JointModel& j = model.joints[p.joint];
+        const Eigen::Isometry3d X = world.link_pose(j.child_link);
+        const Eigen::Vector3d o = X.translation(), axis = X.linear() * j.axis;
+        drive[p.joint] += (p.moment_arm * T - p.spring_stiffness * (world.joint_angle(p.joint) - p.rest_angle)) / steps;
+        // Moments about the joint of everything the links beyond it carry.
+        for (std::size_t k2 = i; k2 < t.pulleys.size(); ++k2) {
+          const int l = model.joints[t.pulleys[k2].joint].child_link;
+          const Eigen::Vector3d com = world.link_pose(l) * model.links[l].X_LI.translation();
+          load[p.joint] += (com - o).cross(model.links[l].mass * s.gravity_P).dot(axis) / steps;
+          for (const HandWorld::ContactForce& c : forces)
+            if (c.link == l) load[p.joint] += (c.point_P - o).cross(-c.force_P).dot(axis) / steps;
+        }
+      }
+    }
   }
   const Eigen::Vector3d weight = object.link.mass * s.gravity_P;
   EXPECT_LT((total + weight).norm(), 0.02 * weight.norm()) << "contacts " << total.transpose();
-
-  for (const Tendon& t : model.tendons) {
-    const double T = world.tendon_tension(static_cast<int>(&t - model.tendons.data()));
-    for (std::size_t i = 0; i < t.pulleys.size(); ++i) {
-      const Pulley& p = t.pulleys[i];
-      const JointModel& j = model.joints[p.joint];
-      const Eigen::Isometry3d X = world.link_pose(j.child_link);
-      const Eigen::Vector3d o = X.translation(), axis = X.linear() * j.axis;
-      const double drive = p.moment_arm * T - p.spring_stiffness * (world.joint_angle(p.joint) - p.rest_angle);
-      double load = 0.0;  // moments about the joint of everything the links beyond it carry
-      for (std::size_t k = i; k < t.pulleys.size(); ++k) {
-        const int l = model.joints[t.pulleys[k].joint].child_link;
-        const Eigen::Vector3d com = world.link_pose(l) * model.links[l].X_LI.translation();
-        load += (com - o).cross(model.links[l].mass * s.gravity_P).dot(axis);
-        for (const HandWorld::ContactForce& c : forces)
-          if (c.link == l) load += (c.point_P - o).cross(-c.force_P).dot(axis);
-      }
-      EXPECT_GT(drive, 0.0) << j.name;
-      EXPECT_NEAR(drive + load, 0.0, 0.02 * drive) << j.name << ": drive " << drive << " N m";
+  for (const Tendon& t : model.tendons)
+    for (const Pulley& p : t.pulleys) {
+      const std::string& name = model.joints[p.joint].name;
+      EXPECT_GT(drive[p.joint], 0.0) << name;
+      EXPECT_NEAR(drive[p.joint] + load[p.joint], 0.0, 0.02 * drive[p.joint]) << name << ": drive " << drive[p.joint] << " N m";
     }
-  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Objects, GraspStatics,

@@ -48,12 +48,6 @@ struct Case {
 };
 void PrintTo(const Case& c, std::ostream* os) { *os << c.object << ", gravity " << c.gravity_z; }
 
-// The one object that holds and returns but moves less than 0.2 mm on some +-0.02 rad moves: the
-// pear (sphere on sphere at the pads, 7 to 10 mm/rad; a higher holding tension or a softer distal
-// spring, which would move it more, pushes the thumb's proximal joint onto its limit). Its figures
-// are printed; the note of issue 3 tracks it.
-bool low_mobility(const std::string& name) { return name == "yellow_pear"; }
-
 class GraspHolds : public ::testing::TestWithParam<Case> {};
 
 TEST_P(GraspHolds, ThroughFiveHundredRandomMoves) {
@@ -65,7 +59,7 @@ TEST_P(GraspHolds, ThroughFiveHundredRandomMoves) {
   const GraspResult g = establish_grasp(world, object, default_placement(object));
   ASSERT_TRUE(g.ok) << g.failure;
   // Let go of by the hand that placed it, the object settles into the fingertips under gravity:
-  // about a millimetre at most (the pear, sphere on sphere, 1.02 mm palm up), never a fall.
+  // at most a couple of millimetres, never a fall.
   EXPECT_LT(g.release_shift, 0.002);
 
   // (Returns a vector, not Eigen's view into a temporary pose.)
@@ -95,9 +89,7 @@ TEST_P(GraspHolds, ThroughFiveHundredRandomMoves) {
               GetParam().object, GetParam().gravity_z, 1e3 * J.col(0).norm(), 1e3 * J.col(1).norm(),
               1e3 * J.col(2).norm(), cond, 1e3 * smallest);
   EXPECT_LE(cond, 50.0);
-  if (!low_mobility(GetParam().object)) {
-    EXPECT_GE(smallest, 0.0002);
-  }
+  EXPECT_GE(smallest, 0.0002);
   // Smoothness (acceptance 3): the Jacobians from +-0.01 and +-0.02 rad moves agree within 25%
   // (relative Frobenius norm of the position rows). Stick-slip at the contacts breaks this first.
   {

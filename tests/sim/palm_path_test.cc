@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "ijpf/sim/grasp.h"
 #include "ijpf/sim/palm_path.h"
@@ -34,6 +35,19 @@ TEST(PalmPath, LinesAndSquaresHaveTheirGeometry) {
   EXPECT_NEAR(lo.x(), c.x() - 0.0075, 1e-12);
   EXPECT_NEAR(hi.y(), c.y() + 0.0075, 1e-12);
   EXPECT_NEAR((sq.back() - c).norm(), 0.0, 1e-15);
+
+  // Corners in the order visited: from corner 0 (-x -y) counter-clockwise by default; from
+  // corner 2 (+x +y) clockwise: 2, 1, 0, 3 and 2 again.
+  auto corners_of = [&](const std::vector<Eigen::Vector2d>& path) {
+    const Eigen::Vector2d k[4] = {{-0.0075, -0.0075}, {0.0075, -0.0075}, {0.0075, 0.0075}, {-0.0075, 0.0075}};
+    std::vector<int> seen;
+    for (const auto& p : path)
+      for (int i = 0; i < 4; ++i)
+        if ((p - c - k[i]).norm() < 1e-12) seen.push_back(i);
+    return seen;
+  };
+  EXPECT_EQ(corners_of(sq), (std::vector<int>{0, 1, 2, 3, 0}));
+  EXPECT_EQ(corners_of(palm_square(c, 0.015, 0.0005, 2, true)), (std::vector<int>{2, 1, 0, 3, 2}));
 }
 
 TEST(PalmPath, CarriesTheCylinderThreeMillimetresAndBack) {
@@ -66,6 +80,42 @@ TEST(PalmPath, CarriesTheCylinderThreeMillimetresAndBack) {
   EXPECT_LT(end.head<2>().norm(), 0.0005);
   EXPECT_EQ(world.object_contacts().size() >= 3, true);
 }
+
+// Issue 3, acceptance 2: for each of the eight objects, some actuator sequence carries the POM
+// round a 15 x 15 mm square parallel to the palm without dropping the object, palm up (the
+// default mounting; `ijpf bench reach --mounting turned-over` reports the other). The sequence
+// is the one sim::search_square finds (its default search, the one `ijpf bench reach` runs);
+// what the test checks is the twin's ground truth: every waypoint reached (the POM within 3 mm
+// of it after its corrections, the worst of them printed: 0.2 to 2.6 mm, a slip the next
+// waypoints take back), the POM's positions spanning the square, and at least two links
+// touching the object throughout (follow_palm_path stops otherwise).
+class SquareWorkspace : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SquareWorkspace, SomeSequenceCarriesThePomRoundAFifteenMillimetreSquare) {
+  const HandModel model = load_hand_model(IJPF_SOURCE_DIR "/urdf/model_o.urdf");
+  const ObjectModel object =
+      load_object_model(std::string(IJPF_SOURCE_DIR "/urdf/objects/") + GetParam() + ".urdf");
+  WorldSettings ws;
+  ws.gravity_P = Eigen::Vector3d(0, 0, -9.81);
+  const SquareSearch search;
+  const SquareCrossing sc = search_square(model, object, ws, GraspSettings(), PalmPathSettings(), search);
+  const SquareTry& t = sc.best;
+  std::printf("%s: %d of %d waypoints, %d %s (squeeze %g N, from corner %d%s), worst error %.2f mm\n", GetParam(),
+              t.result.waypoints_reached, t.waypoints, sc.tries, sc.tries == 1 ? "try" : "tries", t.squeeze_tension,
+              t.first_corner, t.clockwise ? ", clockwise" : "", 1e3 * t.result.worst_error);
+  ASSERT_TRUE(t.result.completed) << t.result.stopped;
+  Eigen::Vector3d lo = t.result.pom.front(), hi = t.result.pom.front();
+  for (const Eigen::Vector3d& p : t.result.pom) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  EXPECT_GT(hi.x() - lo.x(), search.side - 0.002);
+  EXPECT_GT(hi.y() - lo.y(), search.side - 0.002);
+}
+
+INSTANTIATE_TEST_SUITE_P(Objects, SquareWorkspace,
+                         ::testing::Values("yellow_cylinder", "blue_oval", "red_hexagon", "white_cuboid", "blue_prism",
+                                           "yellow_pear", "brush", "green_cube"));
 
 }  // namespace
 }  // namespace ijpf::sim

@@ -20,15 +20,19 @@
       <geometry><box size="0.03 0.03 0.025"/></geometry>
     </collision>
   </link>
-  <ijpf:grasp yaw="1.5707963267948966" contact_height="0.015"/>  <!-- on the handle, below the head -->
-  <!-- Torsional friction [EST] 1 mm: a contact patch of about 1.3 mm radius (2/3 mu a), the
-       rubber-gripped handle. With the plastic objects' 0.3 mm the brush, held turned over, spins
-       out of the grasp within 500 random moves (twin sweep 2026-12-13). -->
+  <!-- On the handle, 25 mm below the head [EST]. -->
+  <ijpf:grasp yaw="1.5707963267948966" contact_height="0.010"/>
+  <!-- Torsional friction [EST] 0.5 mm: a contact patch of about 0.7 mm radius (2/3 mu a), the
+       rubber-gripped handle. With the fingers' distal spring at 0.22 N m/rad (twin sweep
+       2026-12-14, grasped 20 mm below the head): at 1 mm the grasp stuck and slipped, +-0.01 and
+       +-0.02 rad moves answered 37% apart (the issue allows 25%); at 0.3 mm, 10% apart, but the
+       brush came back 2.1 deg turned after 500 random moves (allowed: 2); at 0.5 mm, 25 mm below
+       the head, 10 to 13% apart and back within 1.0 deg, palm up or turned over. -->
   <!-- Friction [EST] 2.2 against the pads (Bullet multiplies it with the pads' 1.0): the Model
        O's fingertip pads are soft cast rubber on printed plastic. At 1.2 the grasps held still
        but broke after 2 to 5 mm of travel under Algorithm 2 (a 5.4 mm heart: 31 of 121 waypoints);
        at 2.2 the heart completes (twin sweep 2026-12-14). -->
-  <ijpf:contact friction="2.2" spinning_friction="0.001"/>
+  <ijpf:contact friction="2.2" spinning_friction="0.0005"/>
   <!-- Tag frame as the AprilTag library reports it: x right, y down, z into the tag (here the
        object's own axes); the POM is the tag centre unless pom_xyz says otherwise. -->
   <ijpf:pom tag_family="tag36h11" tag_id="6" tag_size="0.015" tag_xyz="0 0 -0.035" tag_rpy="0 0 0"/>

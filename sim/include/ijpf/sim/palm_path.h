@@ -10,9 +10,11 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "ijpf/sim/grasp.h"
 #include "ijpf/sim/hand_world.h"
 
 namespace ijpf::sim {
@@ -43,9 +45,44 @@ PalmPathResult follow_palm_path(HandWorld& world, std::vector<double>* goals, co
                                 const PalmPathSettings& settings = {});
 
 // A straight line from the start in direction `angle` (rad, from the palm's x axis) out to
-// `length`, and a square of side `side` centred at `centre` (from the start: to the centre,
-// the corner at -x -y, then counter-clockwise round, back to the centre), both at `spacing`.
+// `length`, and a square of side `side` centred at `centre`, both at `spacing`. The square's
+// path: from the start to the centre, out to a corner, once round, back to the centre. The
+// corners are numbered counter-clockwise from -x -y (0: -x -y, 1: +x -y, 2: +x +y, 3: -x +y);
+// `first_corner` is where it goes round from, counter-clockwise unless `clockwise`.
 std::vector<Eigen::Vector2d> palm_line(double angle, double length, double spacing);
-std::vector<Eigen::Vector2d> palm_square(const Eigen::Vector2d& centre, double side, double spacing);
+std::vector<Eigen::Vector2d> palm_square(const Eigen::Vector2d& centre, double side, double spacing,
+                                         int first_corner = 0, bool clockwise = false);
+
+// A search for an actuator sequence that carries the POM round a square centred on the grasp:
+// from a fresh grasp each try, follow_palm_path round palm_square with each squeeze tension,
+// from each first corner, each way round (in that order of nesting) until a try completes.
+// Which squeeze and which way round keep a grasp whole is not smooth in the settings: near the
+// edge of the workspace a try that tips the object out and one that completes differ by 5 N of
+// squeeze (twin sweep 2026-12-14), so the search tries them in a fixed order.
+struct SquareSearch {
+  double side = 0.015;      // m
+  double spacing = 0.0005;  // m between waypoints
+  std::vector<double> squeeze_tensions = {35, 45};  // N
+  std::vector<int> first_corners = {0, 1, 2, 3};
+  bool both_ways = true;
+};
+
+struct SquareTry {
+  double squeeze_tension = 0;
+  int first_corner = 0;
+  bool clockwise = false;
+  int waypoints = 0;  // on the path
+  PalmPathResult result;
+};
+
+// The try that completed (the last one), or else the one that got furthest; `tries` counts
+// them. `progress` hears of each try as it ends.
+struct SquareCrossing {
+  SquareTry best;
+  int tries = 0;
+};
+SquareCrossing search_square(const HandModel& model, const ObjectModel& object, const WorldSettings& world,
+                             const GraspSettings& grasp, const PalmPathSettings& path, const SquareSearch& search,
+                             const std::function<void(const SquareTry&)>& progress = {});
 
 }  // namespace ijpf::sim
