@@ -57,8 +57,12 @@ int bench_twin(const TwinOptions& o) {
     r["mounting"] = o.mounting;
     r["grasp_ok"] = g.ok;
     if (!g.ok) r["failure"] = g.failure;
-    const sim::TwinJacobian j1 = sim::measure_twin_jacobian(world, g.servo_goals, 0.01);
-    const sim::TwinJacobian j2 = sim::measure_twin_jacobian(world, g.servo_goals, 0.02);
+    // 0.3 s after each move, as the hold test measures them: with 0.12 s the slower grasps
+    // (the brush turned over) had not settled, and their +-0.01 and +-0.02 rad Jacobians came
+    // out 28% apart instead of 20%.
+    const double settle_s = 0.3;
+    const sim::TwinJacobian j1 = sim::measure_twin_jacobian(world, g.servo_goals, 0.01, settle_s);
+    const sim::TwinJacobian j2 = sim::measure_twin_jacobian(world, g.servo_goals, 0.02, settle_s);
     r["jacobian_mm_per_rad"] = matrix(j2.J.topRows(3), 1e3);
     r["jacobian_rotation_deg_per_rad"] = matrix(j2.J.bottomRows(3), 180 / M_PI);
     r["inverse_jacobian_rad_per_mm"] = matrix(j2.jinv_position, 1e-3);
