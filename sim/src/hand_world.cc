@@ -102,6 +102,20 @@ struct HandWorld::Impl {
 
   double count() const { return 2.0 * M_PI / servo.counts_per_rev; }
 
+  // The model link on the other side of a contact manifold with the object, or -1 (not the
+  // object's, or not a hand link). `sign` is +1 when the object is the manifold's body 0 (the
+  // one the solver pushes along the normal), -1 when it is body 1.
+  int object_manifold_link(const btPersistentManifold* pm, double* sign) const {
+    const btCollisionObject* other = nullptr;
+    if (pm->getBody0() == object_body.get()) other = pm->getBody1(), *sign = 1.0;
+    else if (pm->getBody1() == object_body.get()) other = pm->getBody0(), *sign = -1.0;
+    const auto* col = other ? btMultiBodyLinkCollider::upcast(other) : nullptr;
+    if (col == nullptr) return -1;
+    for (std::size_t l = 0; l < bullet_link.size(); ++l)
+      if (bullet_link[l] == col->m_link && bullet_link[l] != -2) return static_cast<int>(l);
+    return -1;
+  }
+
   // The object.
   const ObjectModel* object = nullptr;
   Eigen::Isometry3d object_X_OB = Eigen::Isometry3d::Identity();  // object's Bullet frame
@@ -395,18 +409,13 @@ std::vector<int> HandWorld::object_contacts() const {
   btDispatcher* d = m.world->getDispatcher();
   for (int i = 0; i < d->getNumManifolds(); ++i) {
     const btPersistentManifold* pm = d->getManifoldByIndexInternal(i);
-    const btCollisionObject* other = nullptr;
-    if (pm->getBody0() == m.object_body.get()) other = pm->getBody1();
-    else if (pm->getBody1() == m.object_body.get()) other = pm->getBody0();
-    if (other == nullptr) continue;
+    double sign = 0.0;
+    const int link = m.object_manifold_link(pm, &sign);
+    if (link < 0) continue;
     bool touching = false;
     for (int c = 0; c < pm->getNumContacts(); ++c)
       touching = touching || pm->getContactPoint(c).getDistance() < 0.0005;
-    if (!touching) continue;
-    const auto* col = btMultiBodyLinkCollider::upcast(other);
-    if (col == nullptr) continue;
-    for (std::size_t l = 0; l < m.bullet_link.size(); ++l)
-      if (m.bullet_link[l] == col->m_link && m.bullet_link[l] != -2) links.push_back(static_cast<int>(l));
+    if (touching) links.push_back(link);
   }
   std::sort(links.begin(), links.end());
   links.erase(std::unique(links.begin(), links.end()), links.end());
@@ -424,14 +433,7 @@ std::vector<HandWorld::ContactForce> HandWorld::object_contact_forces() const {
     // The solver pushes body 0 along the normal (on body 1, pointing at body 0) and the
     // friction directions, body 1 the other way.
     double sign = 0.0;
-    const btCollisionObject* other = nullptr;
-    if (pm->getBody0() == m.object_body.get()) other = pm->getBody1(), sign = 1.0;
-    else if (pm->getBody1() == m.object_body.get()) other = pm->getBody0(), sign = -1.0;
-    const auto* col = other ? btMultiBodyLinkCollider::upcast(other) : nullptr;
-    if (col == nullptr) continue;
-    int link = -1;
-    for (std::size_t l = 0; l < m.bullet_link.size(); ++l)
-      if (m.bullet_link[l] == col->m_link && m.bullet_link[l] != -2) link = static_cast<int>(l);
+    const int link = m.object_manifold_link(pm, &sign);
     if (link < 0) continue;
     ContactForce sum;
     sum.link = link;
