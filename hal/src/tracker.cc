@@ -47,6 +47,7 @@ TagTracker::TagTracker(const CameraIntrinsics& camera, const TrackerSettings& s)
     throw std::invalid_argument("tracker: tag_size must be > 0 m");
   if (!(s.quad_decimate >= 1.0f)) throw std::invalid_argument("tracker: quad_decimate must be >= 1");
   if (s.threads < 1) throw std::invalid_argument("tracker: threads must be >= 1");
+  if (!(s.max_flip_position >= 0)) throw std::invalid_argument("tracker: max_flip_position must be >= 0 m");
   if (s.max_hamming < 0 || s.max_hamming > 2)
     throw std::invalid_argument("tracker: max_hamming must be 0, 1 or 2");
   Impl& m = *impl_;
@@ -171,6 +172,27 @@ void refine_corners(const cv::Mat& grey, std::vector<cv::Point2d>* corners) {
 
 }  // namespace
 
+bool resolve_flip(const TrackerSettings& s, double e1, const Eigen::Isometry3d& X1, Eigen::Isometry3d* X,
+                  TrackResult* r) {
+  const double e0 = r->reprojection_px;
+  const Eigen::Quaterniond q0(X->linear()), q1(X1.linear());
+  const double separation = q0.angularDistance(q1);
+  r->ambiguity_ratio = e1 / std::max(e0, 1e-12);
+  if (r->ambiguity_ratio >= s.min_ambiguity_ratio) return true;
+  const double apart = ((*X * s.X_TP).translation() - (X1 * s.X_TP).translation()).norm();
+  if (separation > s.max_flip_separation && !(s.position_only && apart <= s.max_flip_position)) {
+    r->status = TrackStatus::kAmbiguous;
+    r->reason = "two poses " + std::to_string(separation * 180 / M_PI) + " degrees apart fit the corners almost equally (" +
+                std::to_string(e0) + " and " + std::to_string(e1) + " px) and put the POM " + std::to_string(1e3 * apart) +
+                " mm apart";
+    return false;
+  }
+  X->linear() = q0.slerp(0.5, q1).toRotationMatrix();
+  X->translation() = 0.5 * (X->translation() + X1.translation());
+  r->rotation_uncertainty = separation / 2;
+  return true;
+}
+
 TrackResult TagTracker::track(const cv::Mat& image) const {
   const Impl& m = *impl_;
   TrackResult r;
@@ -234,22 +256,7 @@ TrackResult TagTracker::track(const cv::Mat& image) const {
   r.ambiguity_ratio = INFINITY;
   if (n > 1) {
     const Eigen::Isometry3d X1 = pose_from(rvecs[1], tvecs[1]);
-    const double e1 = errors.at<double>(1);
-    const Eigen::Quaterniond q0(X.linear()), q1(X1.linear());
-    const double separation = q0.angularDistance(q1);
-    r.ambiguity_ratio = e1 / std::max(e0, 1e-12);
-    if (r.ambiguity_ratio < m.settings.min_ambiguity_ratio) {
-      if (separation > m.settings.max_flip_separation) {
-        r.status = TrackStatus::kAmbiguous;
-        r.reason = "two poses " + std::to_string(separation * 180 / M_PI) +
-                   " degrees apart fit the corners almost equally (" + std::to_string(e0) +
-                   " and " + std::to_string(e1) + " px)";
-        return r;
-      }
-      X.linear() = q0.slerp(0.5, q1).toRotationMatrix();
-      X.translation() = 0.5 * (X.translation() + X1.translation());
-      r.rotation_uncertainty = separation / 2;
-    }
+    if (!resolve_flip(m.settings, errors.at<double>(1), X1, &X, &r)) return r;
   }
   if (!(e0 <= m.settings.max_reprojection_px)) {
     r.status = TrackStatus::kRejected;

@@ -191,5 +191,51 @@ TEST(Tracker, NeverAcceptsAFlippedPose) {
   EXPECT_GT(accepted, 100);
 }
 
+// The flip test's geometry. Two planar solutions tilted +-7 degrees about the tag's x axis
+// (14 degrees apart) with the same tag centre, the second reprojecting 2.7 times worse (under
+// the 3x that tells them apart): no pose by default; a position-only caller gets their midpoint,
+// the face-on pose at the same centre, 7 degrees from either. With the POM 30 mm behind the tag
+// the two put it 2 * 30 * sin 7 = 7.3 mm apart: no position either.
+TEST(Tracker, FlipMidpointForPositionOnlyCallers) {
+  auto pose = [](double tilt_deg) {
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = (Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()) *
+                  Eigen::AngleAxisd(tilt_deg * M_PI / 180, Eigen::Vector3d::UnitX())).toRotationMatrix();
+    X.translation() = Eigen::Vector3d(0.01, -0.005, 0.08);
+    return X;
+  };
+  const Eigen::Isometry3d X0 = pose(7), X1 = pose(-7), face_on = pose(0);
+  auto resolve = [&](const hal::TrackerSettings& s, double e1, Eigen::Isometry3d* X, hal::TrackResult* r) {
+    *X = X0;
+    r->reprojection_px = 0.15;
+    r->status = hal::TrackStatus::kOk;
+    return hal::resolve_flip(s, e1, X1, X, r);
+  };
+  hal::TrackerSettings s;
+  Eigen::Isometry3d X;
+  hal::TrackResult r;
+  EXPECT_FALSE(resolve(s, 0.405, &X, &r));
+  EXPECT_EQ(r.status, hal::TrackStatus::kAmbiguous);
+  EXPECT_NEAR(r.ambiguity_ratio, 2.7, 1e-9);
+
+  s.position_only = true;
+  r = {};
+  ASSERT_TRUE(resolve(s, 0.405, &X, &r));
+  EXPECT_LT((X.translation() - face_on.translation()).norm(), 1e-12);
+  EXPECT_LT(Eigen::AngleAxisd(X.linear().transpose() * face_on.linear()).angle(), 1e-9);
+  EXPECT_NEAR(r.rotation_uncertainty, 7 * M_PI / 180, 1e-9);
+
+  s.X_TP.translation() = Eigen::Vector3d(0, 0, 0.03);
+  r = {};
+  EXPECT_FALSE(resolve(s, 0.405, &X, &r));
+  EXPECT_EQ(r.status, hal::TrackStatus::kAmbiguous);
+
+  // Told apart (the other 3.3 times worse): the best pose, untouched, in either mode.
+  r = {};
+  ASSERT_TRUE(resolve(s, 0.5, &X, &r));
+  EXPECT_TRUE(X.isApprox(X0));
+  EXPECT_EQ(r.rotation_uncertainty, 0.0);
+}
+
 }  // namespace
 }  // namespace ijpf::sim

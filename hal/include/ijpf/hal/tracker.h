@@ -32,6 +32,13 @@ struct TrackerSettings {
   // and `rotation_uncertainty` says how far either is from it; farther apart, no pose (kAmbiguous).
   double min_ambiguity_ratio = 3.0;
   double max_flip_separation = 10.0 * M_PI / 180;
+  // For a caller that uses the POM's position only (a 3-D estimator): farther apart too, the
+  // midpoint is taken while the two solutions put the POM within `max_flip_position` (m) of
+  // each other: the midpoint is then within half that of either (for a POM at the centre of a
+  // 15 mm tag 80 mm away, two solutions 10 degrees apart were 0.13 mm apart on the twin);
+  // `rotation_uncertainty` still says how little the rotation is known.
+  bool position_only = false;
+  double max_flip_position = 0.0002;
   // Refine AprilTag's corners from subpixel fits of the tag's four outer edges.
   bool refine_corners = true;
   // AprilTag detector: decimation of the quad search (1 = full resolution), threads.
@@ -65,6 +72,13 @@ struct TrackResult {
   int other_tags = 0;                          // tags with other ids in the image
   bool ok() const { return status == TrackStatus::kOk; }
 };
+
+// The flip test on the two planar solutions, as TagTracker::track applies it: `X` is the best
+// pose (r->reprojection_px its error), X1 the other (error e1). Either X becomes the pose (the
+// midpoint of the two where they cannot be told apart but may be taken) and true, or r gets
+// kAmbiguous with its reason and false. Sets r->ambiguity_ratio and r->rotation_uncertainty.
+bool resolve_flip(const TrackerSettings& settings, double e1, const Eigen::Isometry3d& X1, Eigen::Isometry3d* X,
+                  TrackResult* r);
 
 class TagTracker {
  public:
