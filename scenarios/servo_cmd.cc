@@ -31,6 +31,7 @@ struct EmulatorOptions {
   double fault_rate = 0;
   std::string faults = "crc,drop,late";
   double late_ms = 50;
+  double load_nm_per_rad = 0;
   std::string silent;
   std::vector<std::string> hardware_errors;  // ID:BITS[:AFTER_S]
   std::uint64_t seed = 1;
@@ -61,6 +62,7 @@ int servo_emulator(const EmulatorOptions& o) {
   s.seed = o.seed;
   s.fault_rate = o.fault_rate;
   s.late_s = o.late_ms * 1e-3;
+  s.load_nm_per_rad = o.load_nm_per_rad;
   s.fault_corrupt = s.fault_drop = s.fault_late = false;
   std::stringstream fs(o.faults);
   for (std::string f; std::getline(fs, f, ',');) {
@@ -311,6 +313,8 @@ void add_servo(CLI::App& app, Run* run) {
       ->capture_default_str();
   c->add_option("--faults", e->faults, "Fault kinds: crc (a flipped bit), drop, late")->capture_default_str();
   c->add_option("--late-ms", e->late_ms, "How late a late reply is")->check(CLI::Range(0.0, 10000.0))->capture_default_str();
+  c->add_option("--load-nm-per-rad", e->load_nm_per_rad, "A spring on each horn: the load the servos report per rad turned")
+      ->check(CLI::Range(0.0, 100.0))->capture_default_str();
   c->add_option("--silent-ids", e->silent, "Servos that never answer");
   c->add_option("--hardware-error", e->hardware_errors, "ID:BITS[:AFTER_S]: set Hardware Error Status bits (32 overload)");
   c->add_option("--seed", e->seed, "Seed of the faults")->capture_default_str();

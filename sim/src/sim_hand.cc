@@ -44,7 +44,12 @@ Status SimHand::read(hal::HandReading* reading, hal::CameraFrame* frame) {
   if (!world_) return Status::Error(Status::Code::kNotConfigured, "sim: read before configure");
   if (reading) {
     reading->positions.resize(actuators());
-    for (int t = 0; t < actuators(); ++t) reading->positions[t] = world_->servo_present(t);
+    reading->efforts.resize(actuators());
+    for (int t = 0; t < actuators(); ++t) {
+      reading->positions[t] = world_->servo_present(t);
+      // What the servo feels: the tendon's tension on its spool.
+      reading->efforts[t] = world_->model().tendons[t].spool_radius * world_->tendon_tension(t);
+    }
     reading->stamp = world_->time();
   }
   if (frame) {

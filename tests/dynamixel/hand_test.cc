@@ -40,6 +40,9 @@ HandConfig config_for(const std::string& file, const ServoEmulator& emu, double 
   return c;
 }
 
+// The emulated servos turn against a spring on the horn (N m per rad from where they start).
+constexpr double kHornSpring = 2.0;
+
 EmulatorSettings bus_for(const std::string& file) {
   const HandConfig c = cli::load_hardware(file, {{"/dev/null"}, {"none"}, {}, {}});
   EmulatorSettings s;
@@ -48,6 +51,7 @@ EmulatorSettings bus_for(const std::string& file) {
   s.ids = {c.abduction_id};
   // Fingers a little closed from open, as a hand at rest with its tendons taut.
   for (const FingerServo& f : c.fingers) s.ids.push_back(f.id), s.initial_positions[f.id] = f.open_count + f.direction * 100;
+  s.load_nm_per_rad = kHornSpring;
   return s;
 }
 
@@ -113,6 +117,19 @@ TEST_P(Lifecycle, ConfigureActivateMoveReadDeactivate) {
   const double half_count = 0.5 * kTwoPi / cpr + 1e-12;  // goals and readings are whole counts
   ASSERT_TRUE(wait_for([&] { return hand.read(&r, nullptr).ok() && (r.positions - goal).cwiseAbs().maxCoeff() <= half_count; }, 5.0))
       << r.positions.transpose();
+  // The loads: the horn spring's torque, read from Present Current (XM430: 2.69 mA per count,
+  // 4.1 N m at 2.3 A stall) or Present Load (0.1% of the stall torque per count: MX-28 2.5 N m,
+  // RX-28 3.7 N m), positive as the finger closes against it, to the register's resolution.
+  ASSERT_EQ(r.efforts.size(), 3);
+  const double per_count = v2 ? 0.00269 * 4.1 / 2.3 : 1e-3 * (cfg.servo_model == "RX-28" ? 3.7 : 2.5);
+  for (int i = 0; i < 3; ++i) {
+    const double expected = kHornSpring * (goal[i] - 100 * kTwoPi / cpr);
+    const double tol = 0.51 * per_count + kHornSpring * half_count;  // the register, and the goal in whole counts
+    EXPECT_NEAR(r.efforts[i], expected, tol) << cfg.fingers[i].name;
+    const std::uint32_t raw = v2 ? emu.register_value(cfg.fingers[i].id, 126, 2) : emu.register_value(cfg.fingers[i].id, 40, 2);
+    EXPECT_NEAR(static_cast<double>(v2 ? std::abs(static_cast<std::int16_t>(raw)) : (raw & 1023)) * per_count, std::abs(expected), tol)
+        << cfg.fingers[i].name << ": register " << raw;
+  }
 
   // Clamped to [0, max_rad]; NaN refused and nothing sent.
   ASSERT_TRUE(hand.write(Eigen::Vector3d(100.0, -1.0, 0.6)).ok());

@@ -27,6 +27,14 @@ TEST(SimHand, LifecycleReadWriteAndStatuses) {
   hal::CameraFrame frame;
   ASSERT_TRUE(hand.read(&reading, &frame).ok());
   ASSERT_EQ(reading.positions.size(), 3);
+  // The loads the servos feel: the grasp closed each finger until its tendon pulled the
+  // holding tension (40 N) on the 10.5 mm spool, 0.42 N m; when the object is let go and settles
+  // into the pads the tendons relax a little (to 35 N here), and no servo winds past its stop.
+  ASSERT_EQ(reading.efforts.size(), 3);
+  for (int t = 0; t < 3; ++t) {
+    EXPECT_GT(reading.efforts[t], 0.75 * 0.0105 * 40.0) << "actuator " << t;
+    EXPECT_LT(reading.efforts[t], 1.02 * 0.0105 * 40.0) << "actuator " << t;
+  }
   EXPECT_EQ(frame.image.cols, 640);
   EXPECT_EQ(frame.image.rows, 480);
   const double count = 2 * M_PI / 4096;

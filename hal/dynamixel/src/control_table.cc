@@ -22,7 +22,10 @@ const ServoModel& xm430_w350() {
     s.goal_current = {102, 2};
     s.profile_velocity = {112, 4};
     s.goal_position = {116, 4};
+    s.present_current = {126, 2};
     s.present_position = {132, 4};
+    s.current_unit_a = 0.00269;
+    s.torque_per_amp = 4.1 / 2.3;  // stall: 4.1 N m at 2.3 A, 12 V
     s.present_temperature = {146, 1};
     s.ram_start = 64;
     s.table_size = 228;
@@ -51,6 +54,7 @@ const ServoModel& mx28() {
     s.torque_limit = {34, 2};
     s.present_position = {36, 2};
     s.present_load = {40, 2};
+    s.stall_torque_nm = 2.5;  // 12 V
     s.present_temperature = {43, 1};
     s.ram_start = 24;
     s.table_size = 74;
@@ -68,6 +72,7 @@ const ServoModel& rx28() {
     s.max_count = 1023;
     s.max_speed_rad_s = 59.9 * 2 * 3.14159265358979 / 60;  // 0.167 s per 60 degrees at 12 V
     s.velocity_unit_rpm = 0.111;
+    s.stall_torque_nm = 3.7;  // 12 V
     return s;
   }();
   return m;

@@ -252,15 +252,31 @@ hal::Status DynamixelHand::read(hal::HandReading* reading, hal::CameraFrame* fra
   if (!latched_.ok()) return latched_;
   const std::vector<std::uint8_t> ids = all_ids();
   const Entry e = model_->present_position;
+  // The load entry and the position in one sync read: XM430 Present Current (126) through
+  // Present Position (132 to 135); Protocol 1.0 Present Position (36) through Present Load (41).
+  const Entry load = model_->present_current.ok() ? model_->present_current : model_->present_load;
+  const std::uint16_t first = std::min(e.address, load.address);
+  const std::uint16_t length = static_cast<std::uint16_t>(std::max(e.address + e.size, load.address + load.size) - first);
   std::vector<Bytes> data;
-  const Status st = bus_->sync_read(ids, e.address, e.size, &data);
+  const Status st = bus_->sync_read(ids, first, length, &data);
   if (st.code == Code::kHardwareError) return fail_hardware(st);
   if (!st.ok()) return st;
   const double cpr = model_->counts_per_rev;
   Eigen::VectorXd u(static_cast<int>(config_.fingers.size()));
+  Eigen::VectorXd effort(static_cast<int>(config_.fingers.size()));
   for (std::size_t i = 0; i < config_.fingers.size(); ++i) {
-    std::int64_t c = get_le(data[i].data(), e.size);
+    std::int64_t c = get_le(data[i].data() + (e.address - first), e.size);
     if (e.size == 4) c = static_cast<std::int32_t>(c);
+    // Output torque, counter-clockwise positive, then signed so that a tendon pulling against
+    // the closing finger reads positive (the finger closes in `direction`).
+    const std::uint32_t raw = static_cast<std::uint32_t>(get_le(data[i].data() + (load.address - first), load.size));
+    double torque = 0;
+    if (model_->present_current.ok()) {
+      torque = static_cast<std::int16_t>(raw) * model_->current_unit_a * model_->torque_per_amp;
+    } else {
+      torque = (raw & 1023) * 1e-3 * model_->stall_torque_nm * ((raw & 1024) ? -1 : 1);
+    }
+    effort[static_cast<int>(i)] = config_.fingers[i].direction * torque;
     if (c < 0 || c > model_->max_count)
       return Status::Error(Code::kFailed, config_.port + ": " + servo_name(config_.fingers[i].id) + " reports position " +
                                               std::to_string(c) + ", outside 0 to " + std::to_string(model_->max_count) +
@@ -268,6 +284,7 @@ hal::Status DynamixelHand::read(hal::HandReading* reading, hal::CameraFrame* fra
     u[static_cast<int>(i)] = counts_to_rad(config_.fingers[i], c, cpr);
   }
   reading->positions = u;
+  reading->efforts = effort;
   reading->stamp = now();
   if (frame) {
     if (!capture_) return Status::Error(Code::kFailed, "dynamixel: no camera configured (camera: none)");

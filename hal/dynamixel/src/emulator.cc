@@ -123,6 +123,7 @@ ServoEmulator::ServoEmulator(EmulatorSettings settings) : settings_(std::move(se
     }
     const auto init = settings_.initial_positions.find(id);
     s->state.position = init != settings_.initial_positions.end() ? init->second : (model_->max_count + 1) / 2;
+    s->state.initial = s->state.position;
     s->state.goal = std::lround(s->state.position);
     put(&t, model_->present_position, static_cast<std::uint32_t>(s->state.goal));
     put(&t, model_->goal_position, static_cast<std::uint32_t>(s->state.goal));
@@ -264,6 +265,16 @@ void ServoEmulator::advance() {
       s.state.position = std::abs(d) <= step ? static_cast<double>(s.state.goal) : s.state.position + std::copysign(step, d);
     }
     put(&s.table, model_->present_position, static_cast<std::uint32_t>(std::lround(s.state.position)));
+    // The horn spring's torque, counter-clockwise (increasing counts) positive, in the units of
+    // the model's load register (ServoModel: current or 0.1% of stall torque, bit 10 clockwise).
+    const double torque = settings_.load_nm_per_rad * (s.state.position - s.state.initial) / counts_per_rad;
+    if (model_->present_current.ok()) {
+      const long c = std::lround(torque / (model_->torque_per_amp * model_->current_unit_a));
+      put(&s.table, model_->present_current, static_cast<std::uint16_t>(static_cast<std::int16_t>(std::clamp(c, -32768L, 32767L))));
+    } else if (model_->present_load.ok()) {
+      const long m = std::min(1023L, std::lround(std::abs(torque) / (1e-3 * model_->stall_torque_nm)));
+      put(&s.table, model_->present_load, static_cast<std::uint32_t>(m | (torque < 0 ? 1024 : 0)));
+    }
   }
 }
 

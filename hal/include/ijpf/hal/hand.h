@@ -33,6 +33,9 @@ const char* to_string(Status::Code c);
 
 struct HandReading {
   Eigen::VectorXd positions;  // finger actuators, servo rad, as the encoders report them
+  // The load on each finger actuator as the servo reports it: output torque (N m), positive
+  // when the tendon pulls against the servo. Empty where the backend cannot measure it.
+  Eigen::VectorXd efforts;
   double stamp = 0.0;         // s, the backend's clock (simulated time for the twin)
 };
 

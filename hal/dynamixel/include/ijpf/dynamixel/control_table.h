@@ -25,7 +25,13 @@ struct ServoModel {
   double velocity_unit_rpm;  // of the profile velocity / moving speed register
   Entry model_number_entry, operating_mode, current_limit, max_position_limit, min_position_limit,
       torque_enable, hardware_error_status, goal_current, profile_velocity, goal_position, present_position,
-      present_temperature, present_load, torque_limit, max_torque, cw_angle_limit, ccw_angle_limit, moving_speed;
+      present_temperature, present_load, torque_limit, max_torque, cw_angle_limit, ccw_angle_limit, moving_speed,
+      present_current;
+  // The load the servo reports, as output torque: XM430 Present Current (signed, current_unit_a
+  // per count) times torque_per_amp; Protocol 1.0 Present Load (0.1% of the stall torque per
+  // count, bit 10 set for clockwise) times stall_torque_nm. Both from the datasheets' stall
+  // figures at 12 V [EST]: a linear torque-current line is an approximation near zero load.
+  double current_unit_a = 0, torque_per_amp = 0, stall_torque_nm = 0;
   // The first RAM address: EEPROM entries below it take writes only while torque is off.
   std::uint16_t ram_start;
   std::uint16_t table_size;

@@ -37,12 +37,16 @@ struct EmulatorSettings {
   double late_s = 0.05;            // how late a late reply is
   std::vector<int> silent_ids;     // servos that take instructions but never answer
   std::map<int, int> initial_positions;  // counts; default mid-range
+  // A spring on each horn: the output torque a servo reports (Present Current or Present Load)
+  // is this times the angle (rad) it has turned from its initial position. 0: a bare servo.
+  double load_nm_per_rad = 0.0;
 };
 
 struct EmulatedServo {
   int id = 0;
   bool torque = false;
   double position = 0;         // counts, continuous
+  double initial = 0;          // counts, where it started (the load spring's rest)
   std::int64_t goal = 0;       // counts
   std::uint8_t hardware_error = 0;
   std::int64_t last_reported = -1;  // the present position in the last intact reply sent
