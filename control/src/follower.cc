@@ -30,6 +30,8 @@ PathFollower::PathFollower(const Eigen::MatrixXd& jinv, Path waypoints, const Fo
   if (s.max_steps_per_waypoint < 1) throw std::invalid_argument("follower: max_steps_per_waypoint must be >= 1");
   if (!(s.max_actuator_step > 0)) throw std::invalid_argument("follower: max_actuator_step must be > 0");
   if (s.max_lost_steps < 0) throw std::invalid_argument("follower: max_lost_steps must be >= 0");
+  if (!(s.grip_floor >= 0) || !std::isfinite(s.grip_floor)) throw std::invalid_argument("follower: grip_floor must be >= 0");
+  if (!(s.grip_gain > 0) || !std::isfinite(s.grip_gain)) throw std::invalid_argument("follower: grip_gain must be > 0");
   jinv_position_ = jinv.leftCols(3);
 }
 
@@ -43,7 +45,11 @@ int PathFollower::waypoints_reached() const {
   return n;
 }
 
-FollowStep PathFollower::step(const std::optional<Eigen::Vector3d>& pom) {
+FollowStep PathFollower::step(const std::optional<Eigen::Vector3d>& pom, const Eigen::VectorXd& efforts) {
+  const bool guard = s_.grip_floor > 0;
+  if (guard && (efforts.size() != jinv_position_.rows() || !efforts.allFinite()))
+    throw std::invalid_argument("follower: the grip guard needs " + std::to_string(jinv_position_.rows()) +
+                                " finite actuator loads, got " + std::to_string(efforts.size()));
   FollowStep out;
   out.du = Eigen::VectorXd::Zero(jinv_position_.rows());
   if (done()) {
@@ -65,13 +71,23 @@ FollowStep PathFollower::step(const std::optional<Eigen::Vector3d>& pom) {
     return out;
   }
   lost_ = 0;
+  // The grip guard's test: the slackest actuator's load below the floor.
+  Eigen::Index slackest = 0;
+  const double least = guard ? efforts.minCoeff(&slackest) : 0.0;
+  const bool gripping = guard && least < s_.grip_floor;
+  // While the grip guard holds the depth free, a waypoint is reached in x and y.
+  auto distance = [&](const Eigen::Vector3d& goal) {
+    Eigen::Vector3d d = goal - *pom;
+    if (gripping) d.z() = 0;
+    return d.norm();
+  };
   // Line 2 of Algorithm 2: within the tolerance, on to the next waypoint (possibly several in one
   // step when they are closer together than the tolerance).
   while (index_ < static_cast<int>(waypoints_.size()) &&
-         ((waypoints_[index_] - *pom).norm() <= s_.tolerance || steps_ >= s_.max_steps_per_waypoint)) {
+         (distance(waypoints_[index_]) <= s_.tolerance || steps_ >= s_.max_steps_per_waypoint)) {
     WaypointResult r;
     r.index = index_;
-    r.reached = (waypoints_[index_] - *pom).norm() <= s_.tolerance;
+    r.reached = distance(waypoints_[index_]) <= s_.tolerance;
     r.steps = steps_;
     r.goal = waypoints_[index_];
     r.pom = *pom;
@@ -87,6 +103,24 @@ FollowStep PathFollower::step(const std::optional<Eigen::Vector3d>& pom) {
   out.waypoint = index_;
   out.goal = waypoints_[index_];
   Eigen::VectorXd du = command(out.goal - *pom);
+  if (gripping) {
+    {
+      Eigen::Vector3d xy = out.goal - *pom;
+      xy.z() = 0;
+      Eigen::VectorXd free_dir = jinv_position_.col(2);
+      if (free_dir.norm() > 0) free_dir.normalize();
+      if (free_dir[slackest] < 0) free_dir = -free_dir;
+      // Enough of the free direction that no actuator under the floor that it winds lets out
+      // (what x-y asks of it is cancelled), and then some to wind the slackest in.
+      const Eigen::VectorXd du_xy = command(xy);
+      double amount = 0;
+      for (Eigen::Index i = 0; i < du_xy.size(); ++i)
+        if (efforts[i] < s_.grip_floor && free_dir[i] > 1e-6) amount = std::max(amount, -du_xy[i] / free_dir[i]);
+      amount += s_.grip_gain * (s_.grip_floor - least);
+      du = du_xy + amount * free_dir;
+      out.grip = true;
+    }
+  }
   const double largest = du.cwiseAbs().maxCoeff();
   if (largest > s_.max_actuator_step) du *= s_.max_actuator_step / largest;
   out.du = du;

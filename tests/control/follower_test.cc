@@ -115,6 +115,69 @@ TEST(Follower, BadInputIsAnError) {
   EXPECT_TRUE(f6.command(Eigen::Vector3d(1, 2, 3)).isApprox(six.leftCols(3) * Eigen::Vector3d(1, 2, 3)));
 }
 
+// The grip guard on the linear plant with tendon loads that grow as each actuator winds in,
+// tau_i = 0.5 N m/rad * (0.4 rad + u_i). Along an x-y line on which equation 10 (holding z)
+// unwinds one actuator until its load is far under the floor, the guard keeps every load within
+// one step's worth (0.5 * max_actuator_step) of the floor, still reaches every waypoint in x
+// and y, and pays for it in z only: it moves the POM along J's image of J^+'s z column. (The
+// line is 3 mm: farther on, the free direction that holds the slackest lets out another
+// actuator, the thumb, until it is under the floor too, and the guard holds the slackest.)
+TEST(Follower, GripGuardHoldsTheSlackestTendonAndGivesWayInDepth) {
+  auto loads = [](const Eigen::Vector3d& u) { return Eigen::Vector3d(0.5 * (0.4 + u.array())); };
+  // The x-y direction in which equation 10 unwinds an actuator fastest.
+  Eigen::Vector3d dir = Eigen::Vector3d::UnitX();
+  double worst = 0;
+  for (int k = 0; k < 16; ++k) {
+    const Eigen::Vector3d d(std::cos(k * M_PI / 8), std::sin(k * M_PI / 8), 0);
+    const double m = (kJ.inverse() * d).minCoeff();
+    if (m < worst) worst = m, dir = d;
+  }
+  FollowerSettings s;
+  s.tolerance = 1e-4;
+  s.grip_floor = 0.15;
+  auto run = [&](bool guard, double* least, double* depth) {
+    Plant plant;
+    Path wp;
+    for (int i = 1; i <= 12; ++i) wp.push_back(plant.pom() + 0.00025 * i * dir);
+    FollowerSettings fs = s;
+    if (!guard) fs.grip_floor = 0;
+    PathFollower f(kJ.inverse(), wp, fs);
+    *least = INFINITY;
+    *depth = 0;
+    for (int n = 0; n < 2000 && !f.done(); ++n) {
+      const FollowStep st = f.step(plant.pom(), loads(plant.u));
+      plant.u += st.du;
+      *least = std::min(*least, loads(plant.u).minCoeff());
+      *depth = std::max(*depth, std::abs(plant.pom().z() - plant.p0.z()));
+    }
+    return f.waypoints_reached();
+  };
+  double plain_least, plain_depth, guard_least, guard_depth;
+  EXPECT_EQ(run(false, &plain_least, &plain_depth), 12);
+  ASSERT_LT(plain_least, s.grip_floor - 0.05) << "the line must take equation 10 well under the floor";
+  EXPECT_LT(plain_depth, 1e-6);
+  EXPECT_EQ(run(true, &guard_least, &guard_depth), 12);
+  EXPECT_GE(guard_least, s.grip_floor - 0.5 * s.max_actuator_step - 1e-9);
+  EXPECT_GT(guard_depth, 1e-4);
+
+  // One gripping step: the x-y part of the POM's move is along the x-y error, the rest along z.
+  Plant plant;
+  PathFollower f(kJ.inverse(), {plant.pom() + Eigen::Vector3d(0.0001, -0.00008, 0.00005)}, s);
+  const FollowStep st = f.step(plant.pom(), Eigen::Vector3d(0.3, 0.1, 0.3));
+  ASSERT_TRUE(st.grip);
+  const Eigen::Vector3d moved = kJ * st.du;
+  EXPECT_NEAR(moved.head<2>().normalized().dot(Eigen::Vector2d(0.0001, -0.00008).normalized()), 1.0, 1e-9);
+  EXPECT_GE(st.du[1], 0.0);  // the slackest does not let out
+  // With every load above the floor: equation 10 exactly.
+  PathFollower g(kJ.inverse(), {plant.pom() + Eigen::Vector3d(0.0001, -0.00008, 0.00005)}, s);
+  const FollowStep plain = g.step(plant.pom(), Eigen::Vector3d(0.3, 0.2, 0.3));
+  EXPECT_FALSE(plain.grip);
+  EXPECT_TRUE(plain.du.isApprox(kJ.inverse() * Eigen::Vector3d(0.0001, -0.00008, 0.00005)));
+  // The guard needs a load per actuator.
+  EXPECT_THROW(g.step(plant.pom(), Eigen::Vector2d(0.3, 0.3)), std::invalid_argument);
+  EXPECT_THROW(g.step(plant.pom()), std::invalid_argument);
+}
+
 TEST(Metrics, SummariesAndPathErrorFromGeometry) {
   const Summary s = summarize({1, 2, 3, 4});
   EXPECT_DOUBLE_EQ(s.mean, 2.5);

@@ -21,6 +21,17 @@ struct FollowerSettings {
   // With the tag lost, hold still for up to this many steps (waiting for it to come back),
   // then stop with kTagLost.
   int max_lost_steps = 25;
+  // Grip guard, an addition to Algorithm 2 (off at 0): with three actuators, equation 10 fixes
+  // the POM's depth along with x and y, and where a path needs it, it lets a finger go slack
+  // until the object drops. When the smallest actuator load falls below grip_floor (N m, as the
+  // servos report it), the step steers x and y only, and the actuator direction that J^+ says
+  // moves the POM along z alone (its third column) is added, signed to wind the slackest
+  // tendon: enough that no actuator under the floor that this direction winds lets out, plus
+  // grip_gain rad per N m of the slackest's shortfall. The POM's depth gives way instead of the
+  // grip. One direction cannot hold every tendon: where it lets out another actuator under the
+  // floor, the slackest is the one held.
+  double grip_floor = 0.0;
+  double grip_gain = 0.05;
 };
 
 enum class FollowStatus {
@@ -37,6 +48,7 @@ struct FollowStep {
   Eigen::VectorXd du;         // actuator change to apply now (zero when holding or done)
   int waypoint = 0;           // index of the waypoint aimed at
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();  // that waypoint (m, camera frame)
+  bool grip = false;          // the grip guard shaped this step
 };
 
 // The outcome of one waypoint, for the metrics.
@@ -55,8 +67,9 @@ class PathFollower {
   // (camera frame), the first the first goal. Throws std::invalid_argument on bad shapes or NaN.
   PathFollower(const Eigen::MatrixXd& jinv, Path waypoints, const FollowerSettings& settings);
 
-  // One control step from the POM position measured now (nullopt: the tag is lost).
-  FollowStep step(const std::optional<Eigen::Vector3d>& pom);
+  // One control step from the POM position measured now (nullopt: the tag is lost) and the
+  // actuator loads (N m; needed, one per actuator, when the grip guard is on).
+  FollowStep step(const std::optional<Eigen::Vector3d>& pom, const Eigen::VectorXd& efforts = {});
 
   bool done() const { return index_ >= static_cast<int>(waypoints_.size()) || stopped_; }
   int waypoints_reached() const;
