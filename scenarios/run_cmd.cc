@@ -176,6 +176,7 @@ int run_scenario(const RunOptions& o) {
   ts.tag_id = object.tag_id;
   ts.tag_size = object.tag_size;
   ts.X_TP = object.X_TP;
+  ts.position_only = prior.pose_dims() == 3;  // the estimator and Algorithm 2 use the POM's position only
   const hal::TagTracker tracker(hand.camera(), ts);
 
   int frames = 0, lost_frames = 0;
@@ -220,13 +221,23 @@ int run_scenario(const RunOptions& o) {
   std::vector<filter::Move> held;
   double filter_seconds = 0;
   int skipped = 0;
+  const int settle_periods = static_cast<int>(std::lround(sc.settle_s / sc.period_s));
   auto explore = [&]() -> std::optional<filter::Move> {
     const Eigen::VectorXd before = reading.positions;
     const std::optional<Eigen::Vector3d> p0 = now.pom;
     // Each actuator to a random goal within +-explore_rad of where identification began: moves
-    // of up to twice that, and no random walk away from the grasp.
-    for (int a = 0; a < 3; ++a) goals[a] = home[a] + sc.explore_rad * (2 * rng.uniform() - 1);
-    if (hal::Status st = hand.write(goals); !st.ok()) throw std::runtime_error(st.message);
+    // of up to twice that, and no random walk away from the grasp. A move shorter than
+    // min_move_ratio * explore_rad (norm over the actuators) is drawn again: a short move's POM
+    // change is mostly tracker noise and tells the estimator little.
+    const Eigen::VectorXd from = goals;
+    for (int draw = 0; draw < 100; ++draw) {
+      for (int a = 0; a < 3; ++a) goals[a] = home[a] + sc.explore_rad * (2 * rng.uniform() - 1);
+      if ((goals - from).norm() >= sc.min_move_ratio * sc.explore_rad) break;
+    }
+    // MOVEHAND of Algorithm 1: the move, then settle_s of holding the same goals, so the POM
+    // is sampled once the fingers and the object have come to rest.
+    for (int k = 0; k <= settle_periods; ++k)
+      if (hal::Status st = hand.write(goals); !st.ok()) throw std::runtime_error(st.message);
     now = sense(&reading);
     if (!p0 || !now.pom) return std::nullopt;
     filter::Move m;
@@ -293,13 +304,34 @@ int run_scenario(const RunOptions& o) {
   now = sense(&reading);
   if (!now.pom) throw std::runtime_error("control: the tag is not in view at the start of the path");
   goals = reading.positions;
-  control::Path waypoints;
-  for (const auto& p : shape) waypoints.push_back(*now.pom + p);
+  // The goal path, absolute, and before it (anchor: centre) the approach from the start to the
+  // shape's first point, which the follower follows but the metrics leave out.
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  if (sc.anchor == "centre") {
+    Eigen::Vector3d lo = shape.front(), hi = lo;
+    for (const auto& p : shape) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    offset.head<2>() = -(lo + hi).head<2>() / 2;
+  }
+  control::Path waypoints, approach;
+  for (const auto& p : shape) waypoints.push_back(*now.pom + offset + p);
+  if (offset.norm() > 0) {
+    approach = control::resample({*now.pom, waypoints.front()}, sc.spacing_mm * 1e-3);
+    approach.pop_back();  // the shape's first point
+    approach.erase(approach.begin());  // where the POM is
+  }
+  const int n_approach = static_cast<int>(approach.size());
+  control::Path followed = approach;
+  followed.insert(followed.end(), waypoints.begin(), waypoints.end());
   control::FollowerSettings fs;
   fs.tolerance = sc.tolerance_mm * 1e-3;
   fs.max_steps_per_waypoint = sc.max_steps_per_waypoint;
   fs.max_actuator_step = sc.max_step_rad;
-  control::PathFollower follower(jinv, waypoints, fs);
+  fs.grip_floor = sc.grip_floor_nm;
+  fs.grip_gain = sc.grip_gain;
+  if (fs.grip_floor > 0 && reading.efforts.size() != reading.positions.size())
+    throw ScenarioError(sc.source + ": control.grip_floor_nm: the " + hand.name() +
+                        " backend reports no actuator loads; set it to 0 to run without the grip guard");
+  control::PathFollower follower(jinv, followed, fs);
   control::PathMetrics metrics(waypoints);
   std::unique_ptr<hal::VideoFile> video;
   if (!o.no_video) {
@@ -308,14 +340,23 @@ int run_scenario(const RunOptions& o) {
   }
   std::ostringstream csv;
   csv << "step,time_s,goal_x_mm,goal_y_mm,goal_z_mm,pom_x_mm,pom_y_mm,pom_z_mm,true_x_mm,true_y_mm,true_z_mm,"
-         "u_thumb,u_right,u_left,tension_thumb_n,tension_right_n,tension_left_n,status\n";
+         "u_thumb,u_right,u_left,tension_thumb_n,tension_right_n,tension_left_n,status,phase,grip\n";
   std::vector<Eigen::Vector3d> pom_path;
-  std::string abort_reason;
+  std::string abort_reason, lost_reason;
   int steps = 0;
-  const int max_steps = static_cast<int>(waypoints.size()) * (sc.max_steps_per_waypoint + 1) + 100;
+  const int max_steps = static_cast<int>(followed.size()) * (sc.max_steps_per_waypoint + 1) + 100;
   while (!follower.done() && steps < max_steps) {
-    const control::FollowStep st = follower.step(now.pom);
-    if (now.pom) {
+    const control::FollowStep st = follower.step(now.pom, reading.efforts);
+    if (!now.pom && (lost_reason.empty() || st.status == control::FollowStatus::kWaiting)) {
+      if (lost_reason.empty()) say("step " + std::to_string(steps) + ": the tag is lost (" + now.result.reason + "); holding still");
+      lost_reason = now.result.reason;
+    }
+    if (now.pom && !lost_reason.empty()) {
+      say("step " + std::to_string(steps) + ": the tag is back");
+      lost_reason.clear();
+    }
+    const bool on_shape = st.waypoint >= n_approach;
+    if (now.pom && on_shape) {
       metrics.add_step(st.goal, *now.pom);
       pom_path.push_back(*now.pom);
     }
@@ -325,10 +366,10 @@ int run_scenario(const RunOptions& o) {
     char line[640];
     const Eigen::Vector3d g = 1e3 * st.goal, t = 1e3 * truth;
     const Eigen::Vector3d p = now.pom ? Eigen::Vector3d(1e3 * *now.pom) : Eigen::Vector3d::Constant(NAN);
-    std::snprintf(line, sizeof line, "%d,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.2f,%.2f,%.2f,%s\n",
+    std::snprintf(line, sizeof line, "%d,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.2f,%.2f,%.2f,%s,%s,%d\n",
                   steps, now.stamp, g.x(), g.y(), g.z(), p.x(), p.y(), p.z(), t.x(), t.y(), t.z(), goals[0],
                   goals[1], goals[2], tension(0), tension(1), tension(2),
-                  control::to_string(st.status));
+                  control::to_string(st.status), on_shape ? "path" : "approach", st.grip ? 1 : 0);
     csv << line;
     if (video) {
       cv::Mat palm = now.image.clone();
@@ -339,17 +380,18 @@ int run_scenario(const RunOptions& o) {
       cv::hconcat(palm, sim_hand ? sim_hand->render_outside() : cv::Mat::zeros(palm.size(), palm.type()), both);
       video->write(both);
     }
-    if (follower.done()) break;
-    // Safety: the POM far from every part of the goal path means the object slipped or fell;
-    // goals are kept within the range around the start that the backend allows.
-    if (now.pom && control::distance_to_path(waypoints, *now.pom) > sc.abort_mm * 1e-3) {
-      abort_reason = "the POM is " + std::to_string(1e3 * control::distance_to_path(waypoints, *now.pom)) +
-                     " mm from the goal path: the object slipped or fell";
+    if (st.status == control::FollowStatus::kTagLost) {
+      abort_reason = "the tag stayed lost for " + std::to_string(fs.max_lost_steps) + " steps (" + lost_reason + ")";
       say("stopping: " + abort_reason);
       break;
     }
-    if (st.status == control::FollowStatus::kTagLost) {
-      abort_reason = "the tag stayed lost";
+    if (follower.done()) break;
+    // Safety: the POM far from every part of the goal path means the object slipped or fell;
+    // goals are kept within the range around the start that the backend allows.
+    if (now.pom && control::distance_to_path(followed, *now.pom) > sc.abort_mm * 1e-3) {
+      abort_reason = "the POM is " + std::to_string(1e3 * control::distance_to_path(followed, *now.pom)) +
+                     " mm from the goal path: the object slipped or fell";
+      say("stopping: " + abort_reason);
       break;
     }
     goals += st.du;
@@ -369,7 +411,11 @@ int run_scenario(const RunOptions& o) {
   std::filesystem::rename(png_tmp, out + "/path.png");
 
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  const control::Summary wp = control::PathMetrics::waypoint_error(follower.results());
+  std::vector<control::WaypointResult> on_shape;  // the shape's waypoints, not the approach's
+  for (const auto& r : follower.results())
+    if (r.index >= n_approach) on_shape.push_back(r);
+  const int reached = static_cast<int>(std::count_if(on_shape.begin(), on_shape.end(), [](const auto& r) { return r.reached; }));
+  const control::Summary wp = control::PathMetrics::waypoint_error(on_shape);
   const control::Summary pe = control::summarize(pose_errors);
   nlohmann::json j;
   j["scenario"] = sc.name;
@@ -388,7 +434,7 @@ int run_scenario(const RunOptions& o) {
   j["waypoint_error_mm"] = {{"mean", r3(1e3 * wp.mean)}, {"std", r3(1e3 * wp.std)}, {"count", wp.count}};
   j["path_error_mm"] = summary_mm(metrics.path_error(), true);
   j["waypoint_spacing_mm"] = sc.spacing_mm;
-  j["waypoints_reached"] = follower.waypoints_reached();
+  j["waypoints_reached"] = reached;
   j["waypoints_total"] = static_cast<int>(waypoints.size());
   j["control_steps"] = steps;
   j["stopped"] = abort_reason.empty() ? nlohmann::json() : nlohmann::json(abort_reason);
@@ -397,10 +443,10 @@ int run_scenario(const RunOptions& o) {
   j["tracking"] = {{"frames", frames}, {"lost_frames", lost_frames},
                    {"pose_error_mm", {{"mean", r3(1e3 * pe.mean)}, {"max", r3(1e3 * pe.max)}}}};
   filter::write_file_atomically(out + "/metrics.json", j.dump(2) + "\n");
-  say(out + "/: " + std::to_string(follower.waypoints_reached()) + " of " + std::to_string(waypoints.size()) +
+  say(out + "/: " + std::to_string(reached) + " of " + std::to_string(waypoints.size()) +
       " waypoints reached, path error " + std::to_string(1e3 * metrics.path_error().mean) + " mm mean");
   std::cout << j.dump() << std::endl;
-  return follower.waypoints_reached() == static_cast<int>(waypoints.size()) ? 0 : 1;
+  return reached == static_cast<int>(waypoints.size()) ? 0 : 1;
 }
 
 }  // namespace

@@ -33,6 +33,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
              {"epsilon", [&](auto& m, auto& q) { s.epsilon = r.number(m, q, 1e-6, 10); }},
              {"max_iterations", [&](auto& m, auto& q) { s.max_iterations = r.integer(m, q, 1, 1000); }},
              {"held_out", [&](auto& m, auto& q) { s.held_out = r.integer(m, q, 0, 100); }},
+             {"settle_s", [&](auto& m, auto& q) { s.settle_s = r.number(m, q, 0, 10); }},
+             {"min_move_ratio", [&](auto& m, auto& q) { s.min_move_ratio = r.number(m, q, 0, 2); }},
          });
        }},
       {"control", [&](auto& n, auto& k) {
@@ -44,6 +46,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
              {"period_s", [&](auto& m, auto& q) { s.period_s = r.number(m, q, 0.005, 5); }},
              {"range_rad", [&](auto& m, auto& q) { s.range_rad = r.number(m, q, 0.01, 3); }},
              {"abort_mm", [&](auto& m, auto& q) { s.abort_mm = r.number(m, q, 0.5, 100); }},
+             {"grip_floor_nm", [&](auto& m, auto& q) { s.grip_floor_nm = r.number(m, q, 0, 5); }},
+             {"grip_gain", [&](auto& m, auto& q) { s.grip_gain = r.number(m, q, 1e-4, 10); }},
          });
        }},
       {"path", [&](auto& n, auto& k) {
@@ -59,6 +63,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
              {"pitch_mm", [&](auto& m, auto& q) { s.pitch_mm = r.number(m, q, 0, 100); }},
              {"strokes", [&](auto& m, auto& q) { s.strokes = r.integer(m, q, 1, 100); }},
              {"file", [&](auto& m, auto& q) { s.csv = r.text(m, q); }},
+             {"anchor", [&](auto& m, auto& q) { s.anchor = r.one_of(m, q, {"start", "centre"}); }},
          });
        }},
       {"grasp", [&](auto& n, auto& k) {

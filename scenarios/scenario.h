@@ -28,11 +28,13 @@ struct Scenario {
   // paper: Algorithm 1 exactly as printed; posterior: the exact linear-Gaussian posterior)
   std::string estimator = "particle";
   int particles = 10000;
-  double explore_rad = 0.02;   // each actuator's exploratory move, uniform in +-this
+  double explore_rad = 0.03;   // each actuator's exploratory goal, uniform in +-this of the start
   double sigma = 0.003;        // residual std, servo rad (equation 8)
   double epsilon = 0.15;       // relative one-step prediction error for convergence
   int max_iterations = 30;
   int held_out = 3;            // moves kept back to report the estimate's prediction error
+  double min_move_ratio = 1.4; // exploratory moves shorter than this * explore_rad are drawn again
+  double settle_s = 0.3;       // after each exploratory move, hold this long before sampling the POM
 
   // control
   double tolerance_mm = 1.0;
@@ -42,6 +44,8 @@ struct Scenario {
   double period_s = 0.12;      // control period (simulated seconds per step)
   double range_rad = 0.6;      // actuator goals stay within +-this of the start
   double abort_mm = 5.0;       // stop when the POM is this far from the goal path
+  double grip_floor_nm = 0.15; // grip guard (FollowerSettings::grip_floor): off at 0
+  double grip_gain = 0.05;     // rad per N m
 
   // path
   std::string path_kind;       // text, heart, star, brush, csv
@@ -53,9 +57,12 @@ struct Scenario {
   double length_mm = 8, pitch_mm = 1.5;  // brush
   int strokes = 4;
   std::string csv;
+  // Where the shape sits: "start" (its first point is where the POM starts) or "centre" (its
+  // bounding box is centred there, and the POM first goes straight to the first point).
+  std::string anchor = "centre";
 
   // grasp
-  double holding_tension_n = 40.0;  // tendon tension at which each finger stops closing
+  double holding_tension_n = 50.0;  // tendon tension at which each finger stops closing
 
   // realism
   double pixel_noise = 2.0;

@@ -30,8 +30,9 @@ TEST(Scenario, SmallHeartEndToEndWithVideo) {
   }
   EXPECT_EQ(m["hal"], "sim");
   EXPECT_EQ(m["waypoints_reached"], m["waypoints_total"]);
-  EXPECT_GT(m["waypoints_total"].get<int>(), 100);  // 5.4 x 5.2 mm at 0.5 mm spacing
-  EXPECT_LE(m["path_error_mm"]["mean"].get<double>(), 0.5);
+  EXPECT_GT(m["waypoints_total"].get<int>(), 300);  // 17 mm round, at 0.05 mm spacing
+  // On average within the scenario's waypoint tolerance (0.15 mm) of the goal path.
+  EXPECT_LE(m["path_error_mm"]["mean"].get<double>(), 0.15);
   EXPECT_EQ(m["tracking"]["lost_frames"], 0);
   EXPECT_LE(m["tracking"]["pose_error_mm"]["max"].get<double>(), 0.3);
   for (const char* f : {"path.csv", "path.png", "tracking.mp4"})

@@ -25,7 +25,8 @@ TEST(ScenarioFile, TheEightOfTableTwoLoad) {
     const Scenario s = load_scenario(IJPF_SOURCE_DIR "/scenarios/" + std::string(f) + ".yaml");
     EXPECT_FALSE(s.name.empty());
     EXPECT_EQ(s.particles, 10000) << f;
-    EXPECT_DOUBLE_EQ(s.tolerance_mm, 1.0) << f;
+    EXPECT_LE(s.tolerance_mm, 1.0) << f;  // the paper's 1 mm or tighter
+    EXPECT_LT(s.spacing_mm, s.tolerance_mm) << f;  // the goal moves on before the POM gets there
   }
 }
 
