@@ -253,12 +253,13 @@ int bench_dynamixel(const BenchOptions& o) {
   for (const auto& f : cfg.fingers) ids.insert(ids.end() - 1, static_cast<std::uint8_t>(f.id));
   std::size_t bytes = 0;
   const int n = static_cast<int>(ids.size());
+  const dynamixel::Entry block = dynamixel::feedback_block(m);  // what DynamixelHand::read asks each servo for
   if (m.protocol == dynamixel::Protocol::k2) {
-    bytes += dynamixel::sync_read(m.present_position.address, m.present_position.size, ids).size();
-    bytes += n * dynamixel::encode_status(m.protocol, 1, 0, dynamixel::Bytes(m.present_position.size, 0)).size();
+    bytes += dynamixel::sync_read(block.address, block.size, ids).size();
+    bytes += n * dynamixel::encode_status(m.protocol, 1, 0, dynamixel::Bytes(block.size, 0)).size();
   } else {
-    bytes += n * (dynamixel::read(m.protocol, 1, m.present_position.address, m.present_position.size).size() +
-                  dynamixel::encode_status(m.protocol, 1, 0, dynamixel::Bytes(m.present_position.size, 0)).size());
+    bytes += n * (dynamixel::read(m.protocol, 1, block.address, block.size).size() +
+                  dynamixel::encode_status(m.protocol, 1, 0, dynamixel::Bytes(block.size, 0)).size());
   }
   std::vector<std::pair<std::uint8_t, dynamixel::Bytes>> entries;
   for (int i = 0; i < n - 1; ++i) entries.push_back({ids[i], dynamixel::Bytes(m.goal_position.size, 0)});

@@ -1,5 +1,7 @@
 #include "ijpf/dynamixel/control_table.h"
 
+#include <algorithm>
+
 namespace ijpf::dynamixel {
 
 const ServoModel& xm430_w350() {
@@ -76,6 +78,15 @@ const ServoModel& rx28() {
     return s;
   }();
   return m;
+}
+
+Entry feedback_block(const ServoModel& m) {
+  const Entry e = m.present_position;
+  const Entry load = m.present_current.ok() ? m.present_current : m.present_load;
+  if (!load.ok()) return e;
+  const int first = std::min(e.address, load.address);
+  const int end = std::max(e.address + e.size, load.address + load.size);
+  return {static_cast<std::uint16_t>(first), static_cast<std::uint16_t>(end - first)};
 }
 
 const ServoModel* find_model(const std::string& name) {

@@ -255,10 +255,10 @@ hal::Status DynamixelHand::read(hal::HandReading* reading, hal::CameraFrame* fra
   // The load entry and the position in one sync read: XM430 Present Current (126) through
   // Present Position (132 to 135); Protocol 1.0 Present Position (36) through Present Load (41).
   const Entry load = model_->present_current.ok() ? model_->present_current : model_->present_load;
-  const std::uint16_t first = std::min(e.address, load.address);
-  const std::uint16_t length = static_cast<std::uint16_t>(std::max(e.address + e.size, load.address + load.size) - first);
+  const Entry block = feedback_block(*model_);
+  const std::uint16_t first = block.address;
   std::vector<Bytes> data;
-  const Status st = bus_->sync_read(ids, first, length, &data);
+  const Status st = bus_->sync_read(ids, block.address, block.size, &data);
   if (st.code == Code::kHardwareError) return fail_hardware(st);
   if (!st.ok()) return st;
   const double cpr = model_->counts_per_rev;

@@ -37,6 +37,10 @@ struct ServoModel {
   std::uint16_t table_size;
 };
 
+// The block each control cycle reads from every servo: the load entry (Present Current, or
+// Present Load) and Present Position together (XM430: 126 to 135; Protocol 1.0: 36 to 41).
+Entry feedback_block(const ServoModel& m);
+
 // XM430-W350-T/R (Protocol 2.0), model number 1020.
 const ServoModel& xm430_w350();
 // MX-28T/R (Protocol 1.0), model number 29.
