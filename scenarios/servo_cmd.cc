@@ -167,6 +167,9 @@ int servo_check(const CheckOptions& o) {
                   static_cast<long long>(dynamixel::rad_to_counts(cfg.fingers[2], start[2], dynamixel::find_model(cfg.servo_model)->counts_per_rev)), cfg.fingers[0].name.c_str(),
                   cfg.fingers[1].name.c_str(), cfg.fingers[2].name.c_str(), o.amplitude);
     say(b);
+    std::snprintf(b, sizeof b, "servo-check: loads (%.3f, %.3f, %.3f) N m (the grip guard's control.grip_floor_nm sits under these with the object held)",
+                  r.efforts[0], r.efforts[1], r.efforts[2]);
+    say(b);
   }
   long cycles = 0, failed_reads = 0;
   std::string last_error;
