@@ -123,8 +123,10 @@ TEST_P(Lifecycle, ConfigureActivateMoveReadDeactivate) {
   ASSERT_EQ(r.efforts.size(), 3);
   const double per_count = v2 ? 0.00269 * 4.1 / 2.3 : 1e-3 * (cfg.servo_model == "RX-28" ? 3.7 : 2.5);
   for (int i = 0; i < 3; ++i) {
-    const double expected = kHornSpring * (goal[i] - 100 * kTwoPi / cpr);
-    const double tol = 0.51 * per_count + kHornSpring * half_count;  // the register, and the goal in whole counts
+    // From the position the same read reported (whole counts; the emulated servo may still be
+    // within half a count of it): the register's resolution plus that half count.
+    const double expected = kHornSpring * (r.positions[i] - 100 * kTwoPi / cpr);
+    const double tol = 0.51 * per_count + kHornSpring * half_count;
     EXPECT_NEAR(r.efforts[i], expected, tol) << cfg.fingers[i].name;
     const std::uint32_t raw = v2 ? emu.register_value(cfg.fingers[i].id, 126, 2) : emu.register_value(cfg.fingers[i].id, 40, 2);
     EXPECT_NEAR(static_cast<double>(v2 ? std::abs(static_cast<std::int16_t>(raw)) : (raw & 1023)) * per_count, std::abs(expected), tol)

@@ -66,7 +66,9 @@ TEST(KinematicPrior, HoldsTheTwinsInverseJacobians) {
                            "blue_prism", "yellow_pear", "brush", "green_cube"}) {
     const ObjectModel object = load_object_model(IJPF_SOURCE_DIR "/urdf/objects/" + std::string(name) + ".urdf");
     HandWorld world(hand, WorldSettings{});
-    const GraspResult g = establish_grasp(world, object, default_placement(object));
+    GraspSettings grip;
+    grip.holding_tension = 50;  // the shipped scenarios' grasp.holding_tension_n
+    const GraspResult g = establish_grasp(world, object, default_placement(object), grip);
     ASSERT_TRUE(g.ok) << name << ": " << g.failure;
     const TwinJacobian tj = measure_twin_jacobian(world, g.servo_goals, 0.02, 0.15);
     // The twin measures in the palm frame; the camera's axes are the palm's (model_o.urdf).
