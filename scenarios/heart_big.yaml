@@ -7,7 +7,7 @@ object: urdf/objects/blue_prism.urdf
 pom: {tag_id: 4, tag_size_mm: 20}
 prior: data/model_o_prior.json
 filter: {estimator: particle, particles: 10000, explore_rad: 0.03, min_move_ratio: 1.4, settle_s: 0.3, sigma: 0.003, epsilon: 0.25, max_iterations: 30}
-control: {tolerance_mm: 0.15, spacing_mm: 0.05, max_steps_per_waypoint: 50, grip_floor_nm: 0.15}
+control: {tolerance_mm: 0.15, spacing_mm: 0.05, max_steps_per_waypoint: 50, grip_floor_nm: 0.2}
 grasp: {holding_tension_n: 50}
 realism: {pixel_noise: 2.0, servo_ticks_per_rev: 4096, deadband_ticks: 1}
 path: {kind: heart, width_mm: 12.1, height_mm: 12.4, anchor: centre}

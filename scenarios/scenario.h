@@ -44,7 +44,7 @@ struct Scenario {
   double period_s = 0.12;      // control period (simulated seconds per step)
   double range_rad = 0.6;      // actuator goals stay within +-this of the start
   double abort_mm = 5.0;       // stop when the POM is this far from the goal path
-  double grip_floor_nm = 0.15; // grip guard (FollowerSettings::grip_floor): off at 0
+  double grip_floor_nm = 0.2;  // grip guard (FollowerSettings::grip_floor): off at 0
   double grip_gain = 0.05;     // rad per N m
 
   // path

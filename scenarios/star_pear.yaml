@@ -7,7 +7,7 @@ object: urdf/objects/yellow_pear.urdf
 pom: {tag_id: 5, tag_size_mm: 15}
 prior: data/model_o_prior.json
 filter: {estimator: particle, particles: 10000, explore_rad: 0.03, min_move_ratio: 1.4, settle_s: 0.3, sigma: 0.003, epsilon: 0.25, max_iterations: 30}
-control: {tolerance_mm: 0.15, spacing_mm: 0.05, max_steps_per_waypoint: 50, grip_floor_nm: 0.15}
+control: {tolerance_mm: 0.15, spacing_mm: 0.05, max_steps_per_waypoint: 50, grip_floor_nm: 0.2}
 grasp: {holding_tension_n: 50}
 realism: {pixel_noise: 2.0, servo_ticks_per_rev: 4096, deadband_ticks: 1}
 path: {kind: star, size_mm: 10, tips: 5, anchor: centre}
