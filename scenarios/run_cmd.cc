@@ -307,11 +307,7 @@ int run_scenario(const RunOptions& o) {
   // The goal path, absolute, and before it (anchor: centre) the approach from the start to the
   // shape's first point, which the follower follows but the metrics leave out.
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
-  if (sc.anchor == "centre") {
-    Eigen::Vector3d lo = shape.front(), hi = lo;
-    for (const auto& p : shape) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-    offset.head<2>() = -(lo + hi).head<2>() / 2;
-  }
+  if (sc.anchor == "centre") offset.head<2>() = -control::centre_xy(shape);
   control::Path waypoints, approach;
   for (const auto& p : shape) waypoints.push_back(*now.pom + offset + p);
   if (offset.norm() > 0) {
@@ -347,11 +343,10 @@ int run_scenario(const RunOptions& o) {
   const int max_steps = static_cast<int>(followed.size()) * (sc.max_steps_per_waypoint + 1) + 100;
   while (!follower.done() && steps < max_steps) {
     const control::FollowStep st = follower.step(now.pom, reading.efforts);
-    if (!now.pom && (lost_reason.empty() || st.status == control::FollowStatus::kWaiting)) {
+    if (!now.pom) {
       if (lost_reason.empty()) say("step " + std::to_string(steps) + ": the tag is lost (" + now.result.reason + "); holding still");
       lost_reason = now.result.reason;
-    }
-    if (now.pom && !lost_reason.empty()) {
+    } else if (!lost_reason.empty()) {
       say("step " + std::to_string(steps) + ": the tag is back");
       lost_reason.clear();
     }
@@ -411,11 +406,12 @@ int run_scenario(const RunOptions& o) {
   std::filesystem::rename(png_tmp, out + "/path.png");
 
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  std::vector<control::WaypointResult> on_shape;  // the shape's waypoints, not the approach's
+  std::vector<control::WaypointResult> shape_results;  // the shape's waypoints, not the approach's
   for (const auto& r : follower.results())
-    if (r.index >= n_approach) on_shape.push_back(r);
-  const int reached = static_cast<int>(std::count_if(on_shape.begin(), on_shape.end(), [](const auto& r) { return r.reached; }));
-  const control::Summary wp = control::PathMetrics::waypoint_error(on_shape);
+    if (r.index >= n_approach) shape_results.push_back(r);
+  const int reached = static_cast<int>(
+      std::count_if(shape_results.begin(), shape_results.end(), [](const auto& r) { return r.reached; }));
+  const control::Summary wp = control::PathMetrics::waypoint_error(shape_results);
   const control::Summary pe = control::summarize(pose_errors);
   nlohmann::json j;
   j["scenario"] = sc.name;

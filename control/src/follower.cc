@@ -104,22 +104,20 @@ FollowStep PathFollower::step(const std::optional<Eigen::Vector3d>& pom, const E
   out.goal = waypoints_[index_];
   Eigen::VectorXd du = command(out.goal - *pom);
   if (gripping) {
-    {
-      Eigen::Vector3d xy = out.goal - *pom;
-      xy.z() = 0;
-      Eigen::VectorXd free_dir = jinv_position_.col(2);
-      if (free_dir.norm() > 0) free_dir.normalize();
-      if (free_dir[slackest] < 0) free_dir = -free_dir;
-      // Enough of the free direction that no actuator under the floor that it winds lets out
-      // (what x-y asks of it is cancelled), and then some to wind the slackest in.
-      const Eigen::VectorXd du_xy = command(xy);
-      double amount = 0;
-      for (Eigen::Index i = 0; i < du_xy.size(); ++i)
-        if (efforts[i] < s_.grip_floor && free_dir[i] > 1e-6) amount = std::max(amount, -du_xy[i] / free_dir[i]);
-      amount += s_.grip_gain * (s_.grip_floor - least);
-      du = du_xy + amount * free_dir;
-      out.grip = true;
-    }
+    Eigen::Vector3d xy = out.goal - *pom;
+    xy.z() = 0;
+    Eigen::VectorXd free_dir = jinv_position_.col(2);
+    if (free_dir.norm() > 0) free_dir.normalize();
+    if (free_dir[slackest] < 0) free_dir = -free_dir;
+    // Enough of the free direction that no actuator under the floor that it winds lets out
+    // (what x-y asks of it is cancelled), and then some to wind the slackest in.
+    const Eigen::VectorXd du_xy = command(xy);
+    double amount = 0;
+    for (Eigen::Index i = 0; i < du_xy.size(); ++i)
+      if (efforts[i] < s_.grip_floor && free_dir[i] > 1e-6) amount = std::max(amount, -du_xy[i] / free_dir[i]);
+    amount += s_.grip_gain * (s_.grip_floor - least);
+    du = du_xy + amount * free_dir;
+    out.grip = true;
   }
   const double largest = du.cwiseAbs().maxCoeff();
   if (largest > s_.max_actuator_step) du *= s_.max_actuator_step / largest;

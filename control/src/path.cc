@@ -209,11 +209,24 @@ Path resample(const Path& path, double spacing) {
   return out;
 }
 
-Eigen::Vector2d extent_xy(const Path& path) {
-  if (path.empty()) return Eigen::Vector2d::Zero();
+namespace {
+// The corners of the bounding box in x and y.
+std::pair<Eigen::Vector2d, Eigen::Vector2d> box_xy(const Path& path) {
+  if (path.empty()) return {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
   Eigen::Vector2d lo = path.front().head<2>(), hi = lo;
   for (const auto& p : path) lo = lo.cwiseMin(p.head<2>()), hi = hi.cwiseMax(p.head<2>());
+  return {lo, hi};
+}
+}  // namespace
+
+Eigen::Vector2d extent_xy(const Path& path) {
+  const auto [lo, hi] = box_xy(path);
   return hi - lo;
+}
+
+Eigen::Vector2d centre_xy(const Path& path) {
+  const auto [lo, hi] = box_xy(path);
+  return (lo + hi) / 2;
 }
 
 double distance_to_path(const Path& path, const Eigen::Vector3d& p) {

@@ -38,6 +38,10 @@ TEST(Font, TextIsSetLeftToRightWithTheLettersJoined) {
   const Path p = text_path("ICRA", 0.012);
   EXPECT_NEAR(extent_xy(p).x(), 18 * 0.002, 1e-12);
   EXPECT_NEAR(extent_xy(p).y(), 0.012, 1e-12);
+  // The bounding box's centre, from the start (an end of the I's stroke): half the width along,
+  // half the height across.
+  EXPECT_NEAR(centre_xy(p).x(), 9 * 0.002, 1e-12);
+  EXPECT_NEAR(std::abs(centre_xy(p).y()), 0.006, 1e-12);
   EXPECT_THROW(text_path("I~", 0.01), PathError);
   EXPECT_THROW(text_path("I", 0.0), PathError);
   EXPECT_THROW(text_path("   ", 0.01), PathError);

@@ -47,6 +47,8 @@ Path relative_to_start(Path path);
 Path resample(const Path& path, double spacing);
 // Width and height of the path's bounding box in x and y (m).
 Eigen::Vector2d extent_xy(const Path& path);
+// The centre of that bounding box (m).
+Eigen::Vector2d centre_xy(const Path& path);
 // Distance from a point to the polyline (m).
 double distance_to_path(const Path& path, const Eigen::Vector3d& p);
 
