@@ -102,8 +102,10 @@ FollowStep PathFollower::step(const std::optional<Eigen::Vector3d>& pom, const E
   }
   out.waypoint = index_;
   out.goal = waypoints_[index_];
-  Eigen::VectorXd du = command(out.goal - *pom);
-  if (gripping) {
+  Eigen::VectorXd du;
+  if (!gripping) {
+    du = command(out.goal - *pom);  // equation 10
+  } else {
     Eigen::Vector3d xy = out.goal - *pom;
     xy.z() = 0;
     Eigen::VectorXd free_dir = jinv_position_.col(2);
