@@ -43,7 +43,7 @@ gtest_discover_tests(ijpf_camera_tests PROPERTIES LABELS sim DISCOVERY_TIMEOUT 6
 # Scenario files (unit) and a full scenario with its video (label scenario).
 add_executable(ijpf_scenario_file_tests scenario/scenario_file_test.cc)
 target_compile_definitions(ijpf_scenario_file_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(ijpf_scenario_file_tests PRIVATE ijpf_scenario GTest::gtest_main ijpf_options)
+target_link_libraries(ijpf_scenario_file_tests PRIVATE ijpf::scenarios GTest::gtest_main ijpf_options)
 gtest_discover_tests(ijpf_scenario_file_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 add_executable(ijpf_scenario_tests scenario/run_test.cc)
@@ -73,8 +73,7 @@ set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY
 add_executable(ijpf_dynamixel_tests dynamixel/hand_test.cc)
 target_compile_definitions(ijpf_dynamixel_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                         IJPF_BINARY="$<TARGET_FILE:ijpf>")
-target_include_directories(ijpf_dynamixel_tests PRIVATE ${PROJECT_SOURCE_DIR}/scenarios)
-target_link_libraries(ijpf_dynamixel_tests PRIVATE ijpf::dynamixel ijpf::sim ijpf_scenario nlohmann_json::nlohmann_json opencv_imgcodecs
+target_link_libraries(ijpf_dynamixel_tests PRIVATE ijpf::dynamixel ijpf::sim ijpf::scenarios nlohmann_json::nlohmann_json opencv_imgcodecs
                                                    GTest::gtest_main ijpf_options)
 add_dependencies(ijpf_dynamixel_tests ijpf)
 gtest_discover_tests(ijpf_dynamixel_tests PROPERTIES LABELS dynamixel DISCOVERY_TIMEOUT 60)

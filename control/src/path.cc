@@ -195,16 +195,21 @@ Path relative_to_start(Path path) {
   return path;
 }
 
-Path resample(const Path& path, double spacing) {
+Path resample(const Path& path, double spacing) { return resample(path, spacing, nullptr); }
+
+Path resample(const Path& path, double spacing, std::vector<int>* vertices) {
   require_positive(spacing, "waypoint spacing");
+  if (vertices) vertices->clear();
   if (path.empty()) return path;
   Path out{path.front()};
+  if (vertices) vertices->push_back(0);
   for (std::size_t i = 1; i < path.size(); ++i) {
     const Eigen::Vector3d a = path[i - 1], b = path[i];
     const double length = (b - a).norm();
     if (length == 0) continue;
     const int n = static_cast<int>(std::ceil(length / spacing - 1e-9));
     for (int k = 1; k <= n; ++k) out.push_back(a + (b - a) * (static_cast<double>(k) / n));
+    if (vertices) vertices->push_back(static_cast<int>(out.size()) - 1);
   }
   return out;
 }

@@ -16,7 +16,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "hardware.h"
+#include "ijpf/scenarios/hardware.h"
 #include "ijpf/dynamixel/dynamixel_hand.h"
 #include "ijpf/dynamixel/emulator.h"
 #include "ijpf/sim/sim_hand.h"
@@ -31,10 +31,10 @@ const std::string kRx = std::string(IJPF_SOURCE_DIR) + "/hal/config/model_o_rx28
 constexpr double kTwoPi = 2 * M_PI;
 
 HandConfig config_for(const std::string& file, const ServoEmulator& emu, double timeout_s = 0.05, int retries = 0) {
-  cli::HardwareOverrides o;
+  scenarios::HardwareOverrides o;
   o.port = emu.path();
   o.camera = "none";
-  HandConfig c = cli::load_hardware(file, o);
+  HandConfig c = scenarios::load_hardware(file, o);
   c.bus.timeout_s = timeout_s;
   c.bus.retries = retries;
   return c;
@@ -44,7 +44,7 @@ HandConfig config_for(const std::string& file, const ServoEmulator& emu, double 
 constexpr double kHornSpring = 2.0;
 
 EmulatorSettings bus_for(const std::string& file) {
-  const HandConfig c = cli::load_hardware(file, {{"/dev/null"}, {"none"}, {}, {}});
+  const HandConfig c = scenarios::load_hardware(file, {{"/dev/null"}, {"none"}, {}, {}});
   EmulatorSettings s;
   s.model = c.servo_model;
   s.baud = c.baud;
@@ -294,7 +294,7 @@ TEST(Setup, MissingSilentAndMismatchedServosAreNamed) {
 }
 
 TEST(Setup, PortErrorsNameThePort) {
-  HandConfig c = cli::load_hardware(kXm, {{"/dev/ttyUSB_no_such_port"}, {"none"}, {}, {}});
+  HandConfig c = scenarios::load_hardware(kXm, {{"/dev/ttyUSB_no_such_port"}, {"none"}, {}, {}});
   DynamixelHand hand(c, 0.0);
   const hal::Status st = hand.configure();
   EXPECT_EQ(st.code, Code::kFailed);
@@ -310,9 +310,9 @@ TEST(Setup, PortErrorsNameThePort) {
   }
   EXPECT_THROW(SerialPort(emu.path(), 12345), SerialError);
   try {
-    cli::load_hardware(kXm, {{"/dev/x"}, {"none"}, {}, {12345}});
+    scenarios::load_hardware(kXm, {{"/dev/x"}, {"none"}, {}, {12345}});
     ADD_FAILURE();
-  } catch (const cli::ScenarioError& e) {
+  } catch (const scenarios::ScenarioError& e) {
     EXPECT_NE(std::string(e.what()).find("--baud: 12345 is not a supported rate"), std::string::npos) << e.what();
   }
 }
@@ -328,9 +328,9 @@ TEST(Setup, BadHardwareFilesNameTheKey) {
     const std::string path = (dir / "hw.yaml").string();
     std::ofstream(path) << text;
     try {
-      cli::load_hardware(path);
+      scenarios::load_hardware(path);
       ADD_FAILURE() << "accepted: " << to;
-    } catch (const cli::ScenarioError& e) {
+    } catch (const scenarios::ScenarioError& e) {
       EXPECT_EQ(std::string(e.what()).rfind(path + ": " + key, 0), 0u) << e.what();
     }
   };
@@ -344,9 +344,9 @@ TEST(Setup, BadHardwareFilesNameTheKey) {
   expect_error("servo_model: XM430-W350", "servo_model: AX-12", "servo_model");
   expect_error("  calibration: hal/config/c920_640x480_nominal.yaml", "", "camera.calibration");
   try {
-    cli::load_hardware((dir / "none.yaml").string());
+    scenarios::load_hardware((dir / "none.yaml").string());
     ADD_FAILURE();
-  } catch (const cli::ScenarioError& e) {
+  } catch (const scenarios::ScenarioError& e) {
     EXPECT_NE(std::string(e.what()).find("cannot open the hardware file"), std::string::npos);
   }
   std::filesystem::remove_all(dir);

@@ -5,9 +5,9 @@
 
 #include <fstream>
 
-#include "scenario.h"
+#include "ijpf/scenarios/scenario.h"
 
-namespace ijpf::cli {
+namespace ijpf::scenarios {
 namespace {
 
 std::string write(const std::string& text) {
@@ -64,4 +64,4 @@ TEST(ScenarioFile, SetOverridesAKey) {
 }
 
 }  // namespace
-}  // namespace ijpf::cli
+}  // namespace ijpf::scenarios

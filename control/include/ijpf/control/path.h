@@ -45,6 +45,9 @@ Path relative_to_start(Path path);
 // Adds waypoints along each segment so none is longer than `spacing` (m); the original vertices
 // (corners) stay.
 Path resample(const Path& path, double spacing);
+// The same, and in `vertices` the index in the result of each of the path's own vertices (its
+// defining points: segment ends, corners, a curve's samples), a vertex repeated in place once.
+Path resample(const Path& path, double spacing, std::vector<int>* vertices);
 // Width and height of the path's bounding box in x and y (m).
 Eigen::Vector2d extent_xy(const Path& path);
 // The centre of that bounding box (m).

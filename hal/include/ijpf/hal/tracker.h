@@ -80,16 +80,24 @@ struct TrackResult {
 bool resolve_flip(const TrackerSettings& settings, double e1, const Eigen::Isometry3d& X1, Eigen::Isometry3d* X,
                   TrackResult* r);
 
-class TagTracker {
+// What a control loop needs of a tracker: the POM found in one camera image. TagTracker is the
+// one for cameras; tests script their own (tests/scenario/fake_hand.h).
+class PomTracker {
+ public:
+  virtual ~PomTracker() = default;
+  virtual TrackResult track(const cv::Mat& image) const = 0;
+};
+
+class TagTracker : public PomTracker {
  public:
   // Throws std::invalid_argument naming the setting (bad intrinsics, id, size).
   TagTracker(const CameraIntrinsics& camera, const TrackerSettings& settings);
-  ~TagTracker();
+  ~TagTracker() override;
   TagTracker(const TagTracker&) = delete;
   TagTracker& operator=(const TagTracker&) = delete;
 
   // A grey (CV_8UC1) or colour (CV_8UC3, BGR) image of the camera's size.
-  TrackResult track(const cv::Mat& image) const;
+  TrackResult track(const cv::Mat& image) const override;
 
   const CameraIntrinsics& camera() const;
   const TrackerSettings& settings() const;

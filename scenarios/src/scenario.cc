@@ -1,10 +1,10 @@
-#include "scenario.h"
+#include "ijpf/scenarios/scenario.h"
 
 #include <cmath>
 
 #include "yaml_reader.h"
 
-namespace ijpf::cli {
+namespace ijpf::scenarios {
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets) {
   Scenario s;
@@ -89,4 +89,4 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   return s;
 }
 
-}  // namespace ijpf::cli
+}  // namespace ijpf::scenarios

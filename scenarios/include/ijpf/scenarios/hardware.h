@@ -7,9 +7,9 @@
 #include <string>
 
 #include "ijpf/dynamixel/dynamixel_hand.h"
-#include "scenario.h"
+#include "ijpf/scenarios/scenario.h"
 
-namespace ijpf::cli {
+namespace ijpf::scenarios {
 
 struct HardwareOverrides {
   std::optional<std::string> port, camera, calibration;
@@ -18,4 +18,4 @@ struct HardwareOverrides {
 
 dynamixel::HandConfig load_hardware(const std::string& path, const HardwareOverrides& overrides = {});
 
-}  // namespace ijpf::cli
+}  // namespace ijpf::scenarios

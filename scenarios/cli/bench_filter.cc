@@ -13,7 +13,7 @@
 #include "ijpf/filter/particle_filter.h"
 #include "ijpf/filter/synthetic.h"
 #include "ijpf/filter/trials.h"
-#include "../filter/src/kernels.h"
+#include "../../filter/src/kernels.h"
 
 namespace ijpf::cli {
 namespace {

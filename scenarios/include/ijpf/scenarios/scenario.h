@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace ijpf::cli {
+namespace ijpf::scenarios {
 
 class ScenarioError : public std::runtime_error {
  public:
@@ -76,4 +76,4 @@ struct Scenario {
 // applied before validation.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets = {});
 
-}  // namespace ijpf::cli
+}  // namespace ijpf::scenarios

@@ -13,12 +13,15 @@
 #include <thread>
 
 #include "commands.h"
-#include "hardware.h"
+#include "ijpf/scenarios/hardware.h"
 #include "ijpf/dynamixel/emulator.h"
 #include "ijpf/filter/io.h"
 #include "ijpf/hal/stop.h"
 
 namespace ijpf::cli {
+using scenarios::HardwareOverrides;
+using scenarios::ScenarioError;
+using scenarios::load_hardware;
 namespace {
 
 using Clock = std::chrono::steady_clock;

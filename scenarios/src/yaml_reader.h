@@ -10,9 +10,9 @@
 #include <set>
 #include <string>
 
-#include "scenario.h"
+#include "ijpf/scenarios/scenario.h"
 
-namespace ijpf::cli {
+namespace ijpf::scenarios {
 
 struct Reader {
   const std::string& file;
@@ -60,4 +60,4 @@ void apply_set(YAML::Node root, const std::string& set, const std::string& file)
 // The file as YAML; errors name it.
 YAML::Node load_yaml(const std::string& path, const std::string& what);
 
-}  // namespace ijpf::cli
+}  // namespace ijpf::scenarios

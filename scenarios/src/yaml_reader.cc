@@ -2,7 +2,7 @@
 
 #include <vector>
 
-namespace ijpf::cli {
+namespace ijpf::scenarios {
 
 void section(const Reader& r, const YAML::Node& node, const std::string& prefix,
              const std::map<std::string, Handler>& keys) {
@@ -59,4 +59,4 @@ YAML::Node load_yaml(const std::string& path, const std::string& what) {
   }
 }
 
-}  // namespace ijpf::cli
+}  // namespace ijpf::scenarios

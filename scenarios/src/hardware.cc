@@ -1,11 +1,11 @@
-#include "hardware.h"
+#include "ijpf/scenarios/hardware.h"
 
 #include <algorithm>
 
 #include "ijpf/dynamixel/serial_port.h"
 #include "yaml_reader.h"
 
-namespace ijpf::cli {
+namespace ijpf::scenarios {
 
 dynamixel::HandConfig load_hardware(const std::string& path, const HardwareOverrides& o) {
   const YAML::Node root = load_yaml(path, "hardware file");
@@ -85,4 +85,4 @@ dynamixel::HandConfig load_hardware(const std::string& path, const HardwareOverr
   return c;
 }
 
-}  // namespace ijpf::cli
+}  // namespace ijpf::scenarios

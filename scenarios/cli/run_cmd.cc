@@ -1,0 +1,90 @@
+// `ijpf run SCENARIO.yaml` and `ijpf identify SCENARIO.yaml`: options and wiring only. The
+// experiment itself (identification, the path, the recorders) is the scenarios library's
+// run_experiment (scenarios/include/ijpf/scenarios/experiment.h).
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "commands.h"
+#include "ijpf/control/path.h"
+#include "ijpf/filter/prior.h"
+#include "ijpf/scenarios/experiment.h"
+#include "ijpf/scenarios/scenario.h"
+
+namespace ijpf::cli {
+namespace {
+
+using scenarios::ScenarioError;
+
+struct RunOptions {
+  std::string scenario;
+  std::optional<std::uint64_t> seed;
+  std::vector<std::string> sets;
+  bool no_video = false;
+  bool quiet = false;
+  bool identify_only = false;  // `ijpf identify`: Algorithm 1 only, writes jinv.json
+  std::string out;
+  scenarios::BackendOptions backend;
+};
+
+int run_scenario(const RunOptions& o) {
+  scenarios::Scenario sc = scenarios::load_scenario(o.scenario, o.sets);
+  if (o.seed) sc.seed = *o.seed;
+  scenarios::RunOptions ro;
+  ro.backend = o.backend;
+  ro.out = o.out;
+  ro.video = !o.no_video;
+  ro.identify_only = o.identify_only;
+  ro.progress = o.quiet ? nullptr : stderr;
+  const scenarios::RunReport r = scenarios::run_experiment(sc, ro);
+  // A hand that failed or a stop request is an error to report even when quiet; a path cut short
+  // (the tag lost, the object slipped) is in metrics.json and the progress.
+  if (r.outcome.status == scenarios::StageStatus::kHandError || r.outcome.status == scenarios::StageStatus::kStopped)
+    std::fprintf(stderr, "ijpf: %s (outputs so far in %s)\n", r.outcome.message.c_str(), r.out.c_str());
+  std::cout << r.summary.dump() << std::endl;
+  return r.exit_code;
+}
+
+}  // namespace
+
+void add_run_like(CLI::App& app, Run* run, bool identify_only) {
+  CLI::App* c = identify_only
+                    ? app.add_subcommand("identify", "Self-identify only (Algorithm 1): writes DIR/jinv.json")
+                    : app.add_subcommand("run", "Run a scenario: self-identify, then move the POM along its path");
+  auto o = std::make_shared<RunOptions>();
+  o->identify_only = identify_only;
+  c->add_option("scenario", o->scenario, "Scenario file (YAML)")->required();
+  c->add_option("--hal", o->backend.hal, "Backend: sim or dynamixel")->check(CLI::IsMember({"sim", "dynamixel"}))->capture_default_str();
+  c->add_option("--out", o->out, "Output folder (default runs/<scenario>-<seed>/)");
+  c->add_option("--seed", o->seed, "Seed (overrides the scenario's)");
+  c->add_option("--set", o->sets, "Override a scenario key: key=value (e.g. filter.particles=2000)");
+  if (!identify_only) c->add_flag("--no-video", o->no_video, "Do not write tracking.mp4");
+  c->add_option("--hardware", o->backend.hardware, "--hal dynamixel: the hand's hardware file (servos, bus, camera)")->capture_default_str();
+  c->add_option("--port", o->backend.overrides.port, "--hal dynamixel: serial port (overrides the hardware file)");
+  c->add_option("--baud", o->backend.overrides.baud, "--hal dynamixel: baud rate (overrides the hardware file)");
+  c->add_option("--camera", o->backend.overrides.camera, "--hal dynamixel: camera index, path or URL (overrides the hardware file)");
+  c->add_option("--calibration", o->backend.overrides.calibration, "--hal dynamixel: OpenCV calibration file (overrides the hardware file)");
+  c->add_flag("--quiet", o->quiet, "No progress on stderr");
+  c->callback([run, o] {
+    *run = [o] {
+      try {
+        return run_scenario(*o);
+      } catch (const ScenarioError& e) {
+        throw std::invalid_argument(e.what());
+      } catch (const control::PathError& e) {
+        throw std::invalid_argument(o->scenario + ": path: " + e.what());
+      } catch (const filter::PriorError& e) {
+        throw std::invalid_argument(e.what());
+      }
+    };
+  });
+}
+
+void add_run(CLI::App& app, Run* run) {
+  add_run_like(app, run, false);
+  add_run_like(app, run, true);
+}
+
+}  // namespace ijpf::cli

@@ -1,0 +1,171 @@
+// The experiment loop's stages as a library: self-identification (Algorithm 1 through the HAL:
+// exploratory moves held until the object settles, then held-out moves) and path following
+// (Algorithm 2). Both see only a hal::Hand and a hal::PomTracker, so they run unchanged on the
+// twin, on the Dynamixel backend and on a scripted hand in the tests. Whatever is written or
+// shown (path.csv, videos, plots, metrics.json, progress) is an Observer's business.
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ijpf/control/follower.h"
+#include "ijpf/control/path.h"
+#include "ijpf/filter/estimator.h"
+#include "ijpf/filter/rng.h"
+#include "ijpf/hal/hand.h"
+#include "ijpf/hal/tracker.h"
+
+namespace ijpf::scenarios {
+
+// How a stage ended. Anything but kOk comes with a one-line message for a person.
+enum class StageStatus {
+  kOk,
+  kTagLost,    // the tag was not seen when it had to be (too many moves, too many steps)
+  kSlipped,    // the POM left the goal path by more than the abort distance
+  kHandError,  // the backend failed to read or write (a servo, the camera)
+  kStopped,    // SIGINT or SIGTERM asked the loop to stop
+};
+const char* to_string(StageStatus s);
+
+struct Outcome {
+  StageStatus status = StageStatus::kOk;
+  std::string message;
+  bool ok() const { return status == StageStatus::kOk; }
+};
+
+// One sample of the loop: the hand's reading, its camera frame and what the tracker saw.
+struct Sample {
+  hal::HandReading reading;
+  hal::CameraFrame frame;
+  hal::TrackResult track;
+  std::optional<Eigen::Vector3d> pom;  // m, camera frame; empty when the tag was not tracked
+};
+
+// One exploratory move of identification, as the observers see it.
+struct ExploreRecord {
+  int index = 0;             // 1-based over every move made, held-out ones included
+  bool held_out = false;     // kept back from the estimator to measure it
+  Eigen::VectorXd goals;     // servo rad: where the actuators were sent
+  std::optional<filter::Move> move;  // empty when the tag was lost before or after the move
+  filter::StepReport report; // the estimator's update (moves it was given)
+};
+
+struct Identification {
+  Outcome outcome;
+  std::string estimator;     // the estimator's name
+  Eigen::MatrixXd jinv;      // actuator rad per POM m: the estimate Algorithm 2 uses
+  Eigen::MatrixXd spread;    // element-wise std of the belief
+  int iterations = 0;        // moves the estimator used
+  bool converged = false;
+  std::vector<filter::Move> used, held;
+  double held_out_error = std::numeric_limits<double>::quiet_NaN();  // relative; NaN: none held
+  double filter_seconds = 0; // wall time inside the estimator's updates
+  int lost_moves = 0;        // moves drawn again because the tag was lost
+  Eigen::VectorXd home;      // servo rad: the actuators' positions where identification began
+};
+
+// The goal path, absolute, as the follow stage drives it.
+struct PathPlan {
+  control::Path waypoints;   // the shape's waypoints (m, camera frame), resampled
+  std::vector<int> defining; // indices into waypoints of the shape's defining points
+  control::Path followed;    // the approach, then the waypoints
+  int approach = 0;          // waypoints of `followed` before the shape's first
+};
+
+// One control step of the follow stage.
+struct StepRecord {
+  int step = 0;
+  const Sample* sample = nullptr;          // what the follower saw (the POM before the step)
+  const control::FollowStep* follow = nullptr;
+  const Eigen::VectorXd* goals = nullptr;  // servo rad: the goals that brought the hand there
+  bool on_shape = false;                   // the goal is one of the shape's, not the approach's
+  bool applied = false;                    // the step's actuator change is sent to the hand
+};
+
+struct FollowResult {
+  Outcome outcome;
+  std::string stopped;  // why the path was cut short; empty when it was not
+  // The shape's waypoints, in order, as the follower left them (index: into PathPlan::waypoints).
+  std::vector<control::WaypointResult> results;
+  int steps = 0;
+};
+
+// Everything a stage tells: override what is of interest. Called on the loop's thread, in order.
+class Observer {
+ public:
+  virtual ~Observer() = default;
+  virtual void on_sample(const Sample&) {}               // every sample the loop takes
+  virtual void on_explore(const ExploreRecord&) {}       // each exploratory move
+  virtual void on_identified(const Identification&) {}
+  virtual void on_path_start(const PathPlan&) {}
+  virtual void on_step(const StepRecord&) {}             // each control step, before it is applied
+  virtual void on_path_end(const FollowResult&) {}
+};
+
+// The hand, the tracker and the observers: what both stages drive.
+class HandLoop {
+ public:
+  HandLoop(hal::Hand& hand, const hal::PomTracker& tracker) : hand_(hand), tracker_(tracker) {}
+  void add_observer(Observer* observer) { observers_.push_back(observer); }
+
+  // Reads the hand and its camera and tracks the POM; tells the observers. A read failure or a
+  // stop request comes back as the outcome (and nothing is sampled).
+  Outcome sense();
+  Outcome write(const Eigen::VectorXd& goals);
+  const Sample& now() const { return now_; }
+  hal::Hand& hand() { return hand_; }
+
+  template <typename F>
+  void notify(F&& f) {
+    for (Observer* o : observers_) f(*o);
+  }
+
+ private:
+  hal::Hand& hand_;
+  const hal::PomTracker& tracker_;
+  std::vector<Observer*> observers_;
+  Sample now_;
+};
+
+struct IdentifySettings {
+  double explore_rad = 0.03;    // each actuator's goal uniform in +-this of where it began
+  double min_move_ratio = 1.4;  // a move shorter than this * explore_rad is drawn again
+  int settle_periods = 2;       // control periods each goal is held after the move
+  int max_iterations = 30;      // moves given to the estimator at most
+  int held_out = 3;             // further moves kept back to measure the estimate
+  int max_lost_moves = 20;      // moves with the tag lost before identification gives up
+};
+
+// Algorithm 1 through the HAL, from wherever the hand is: each move sends every actuator to a
+// random goal within +-explore_rad of the start (drawn from `rng`), holds it settle_periods,
+// samples the POM and gives the move the encoders saw and the POM change to the estimator, until
+// it converges or max_iterations; then held_out more moves. Takes the first sample itself.
+Identification identify(HandLoop& loop, filter::Estimator& estimator, filter::Rng& rng,
+                        const IdentifySettings& settings);
+
+struct FollowSettings {
+  control::FollowerSettings follower;
+  double spacing = 0.5e-3;       // m, between the approach's waypoints
+  bool centre = true;            // the shape's bounding box centred on the start (else its first point)
+  double range = 0.6;            // rad: goals stay within +-this of `home`
+  double abort_distance = 5e-3;  // m from the followed path: the object slipped
+};
+
+// A shape to draw: its waypoints relative to the POM's start (m, resampled) and the indices of
+// its defining points among them (segment ends, before resampling).
+struct Shape {
+  control::Path waypoints;
+  std::vector<int> defining;
+};
+
+// Algorithm 2 along `shape`: the actuators back to `home`, the shape placed at the POM seen
+// there (centred on it or begun at it), an approach to its first point when centred, then
+// equation 10 each control step until every waypoint is handled, the tag stays lost, or the
+// object slips.
+FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& shape,
+                    const Eigen::VectorXd& home, const FollowSettings& settings);
+
+}  // namespace ijpf::scenarios

@@ -1,0 +1,70 @@
+#include "ijpf/scenarios/backend.h"
+
+#include "ijpf/dynamixel/dynamixel_hand.h"
+#include "ijpf/hal/stop.h"
+#include "ijpf/sim/hand_model.h"
+#include "ijpf/sim/sim_hand.h"
+
+namespace ijpf::scenarios {
+namespace {
+
+class TwinTruth : public GroundTruth {
+ public:
+  explicit TwinTruth(sim::SimHand& hand) : hand_(hand) {}
+  Eigen::Vector3d pom_in_camera() const override { return hand_.true_pom_in_camera().translation(); }
+  Eigen::VectorXd tendon_tensions() const override {
+    Eigen::VectorXd t(hand_.actuators());
+    for (int i = 0; i < t.size(); ++i) t[i] = hand_.world().tendon_tension(i);
+    return t;
+  }
+  cv::Mat outside_view() override { return hand_.render_outside(); }
+
+ private:
+  sim::SimHand& hand_;
+};
+
+}  // namespace
+
+Backend make_backend(const Scenario& sc, const BackendOptions& o) {
+  Backend b;
+  try {
+    b.object = sim::load_object_model(sc.object);
+  } catch (const sim::HandModelError& e) {
+    throw ScenarioError(sc.source + ": object: " + e.what());
+  }
+  if (sc.tag_id >= 0 && sc.tag_id != b.object.tag_id)
+    throw ScenarioError(sc.source + ": pom.tag_id: " + std::to_string(sc.tag_id) + ", but " + sc.object +
+                        " carries tag " + std::to_string(b.object.tag_id));
+  if (sc.tag_size_mm > 0 && std::abs(sc.tag_size_mm * 1e-3 - b.object.tag_size) > 1e-6)
+    throw ScenarioError(sc.source + ": pom.tag_size_mm does not match " + sc.object);
+  if (o.hal == "sim") {
+    sim::SimHandSettings hs;
+    hs.hand_urdf = sc.hand;
+    hs.object_urdf = sc.object;
+    hs.image.pixel_noise = sc.pixel_noise;
+    hs.image.blur_sigma = sc.blur;
+    hs.image.light = sc.light;
+    hs.world.servo.counts_per_rev = sc.servo_ticks_per_rev;
+    hs.seed = sc.seed;
+    hs.control_period = sc.period_s;
+    hs.deadband_ticks = sc.deadband_ticks;
+    hs.grasp.holding_tension = sc.holding_tension_n;
+    hs.goal_range = sc.range_rad + sc.explore_rad;
+    auto hand = std::make_unique<sim::SimHand>(hs);
+    b.truth = std::make_unique<TwinTruth>(*hand);
+    b.hand = std::move(hand);
+    b.description = "the twin, grasping " + sc.object;
+  } else if (o.hal == "dynamixel") {
+    dynamixel::HandConfig hw = load_hardware(o.hardware, o.overrides);
+    if (hw.camera.empty() || hw.camera == "none")
+      throw std::invalid_argument(o.hardware + ": camera.source: a scenario needs the palm camera (not 'none')");
+    b.description = "hardware " + o.hardware + " on " + hw.port + " at " + std::to_string(hw.baud) + " baud, camera " + hw.camera;
+    b.hand = std::make_unique<dynamixel::DynamixelHand>(hw, sc.period_s);
+    hal::install_stop_signals();
+  } else {
+    throw std::invalid_argument("backend: '" + o.hal + "': expected sim or dynamixel");
+  }
+  return b;
+}
+
+}  // namespace ijpf::scenarios

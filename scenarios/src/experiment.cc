@@ -1,0 +1,162 @@
+#include "ijpf/scenarios/experiment.h"
+
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "ijpf/control/path.h"
+#include "ijpf/filter/linear_posterior.h"
+#include "ijpf/filter/particle_filter.h"
+#include "ijpf/filter/rng.h"
+#include "ijpf/scenarios/recorders.h"
+
+namespace ijpf::scenarios {
+namespace {
+
+control::Path goal_path(const Scenario& s) {
+  if (s.path_kind == "text") return control::text_path(s.text, s.height_mm * 1e-3);
+  if (s.path_kind == "heart") return control::heart_path(s.width_mm * 1e-3, s.height_mm * 1e-3);
+  if (s.path_kind == "star") return control::star_path(s.size_mm * 1e-3, s.tips);
+  if (s.path_kind == "brush") return control::brush_path(s.length_mm * 1e-3, s.pitch_mm * 1e-3, s.strokes);
+  return control::csv_path(s.csv);
+}
+
+}  // namespace
+
+Shape shape_of(const Scenario& s) {
+  Shape shape;
+  shape.waypoints = control::resample(goal_path(s), s.spacing_mm * 1e-3, &shape.defining);
+  return shape;
+}
+
+std::unique_ptr<filter::Estimator> make_estimator(const Scenario& sc, const filter::Prior& prior) {
+  filter::ConvergenceSettings conv;
+  conv.epsilon = sc.epsilon;
+  if (sc.estimator == "posterior") return std::make_unique<filter::LinearPosterior>(prior, sc.sigma, conv);
+  filter::ParticleFilterSettings ps;
+  ps.particles = sc.particles;
+  ps.sigma = sc.sigma;
+  ps.convergence = conv;
+  if (sc.estimator == "paper") ps.weighting = filter::ParticleFilterSettings::Weighting::kLatestMove;
+  return std::make_unique<filter::ParticleFilter>(prior, ps, filter::Rng(sc.seed, 0x66696c746572ULL));
+}
+
+filter::Rng exploration_rng(const Scenario& sc) { return filter::Rng(sc.seed, 0x6578706c6f7265ULL); }
+
+std::unique_ptr<hal::TagTracker> make_tracker(const hal::Hand& hand, const sim::ObjectModel& object, int pose_dims) {
+  hal::TrackerSettings ts;
+  ts.tag_id = object.tag_id;
+  ts.tag_size = object.tag_size;
+  ts.X_TP = object.X_TP;
+  ts.position_only = pose_dims == 3;  // the estimator and Algorithm 2 use the POM's position only
+  return std::make_unique<hal::TagTracker>(hand.camera(), ts);
+}
+
+IdentifySettings identify_settings(const Scenario& sc) {
+  IdentifySettings s;
+  s.explore_rad = sc.explore_rad;
+  s.min_move_ratio = sc.min_move_ratio;
+  s.settle_periods = static_cast<int>(std::lround(sc.settle_s / sc.period_s));
+  s.max_iterations = sc.max_iterations;
+  s.held_out = sc.held_out;
+  return s;
+}
+
+FollowSettings follow_settings(const Scenario& sc) {
+  FollowSettings s;
+  s.follower.tolerance = sc.tolerance_mm * 1e-3;
+  s.follower.max_steps_per_waypoint = sc.max_steps_per_waypoint;
+  s.follower.max_actuator_step = sc.max_step_rad;
+  s.follower.grip_floor = sc.grip_floor_nm;
+  s.follower.grip_gain = sc.grip_gain;
+  s.spacing = sc.spacing_mm * 1e-3;
+  s.centre = sc.anchor == "centre";
+  s.range = sc.range_rad;
+  s.abort_distance = sc.abort_mm * 1e-3;
+  return s;
+}
+
+RunReport run_experiment(const Scenario& sc, const RunOptions& o) {
+  // Everything that can be wrong with the input, before anything moves.
+  for (const auto& [key, file] : {std::pair{"object", sc.object}, {"hand", sc.hand}, {"prior", sc.prior}})
+    if (!std::filesystem::exists(file))
+      throw ScenarioError(sc.source + ": " + key + ": no such file '" + file + "'");
+  const filter::Prior prior = filter::load_prior(sc.prior);
+  if (prior.actuator_count() != 3) throw ScenarioError(sc.source + ": prior: needs 3 actuator rows");
+  const Shape shape = shape_of(sc);
+  RunReport report;
+  report.out = o.out.empty() ? "runs/" + sc.name + "-" + std::to_string(sc.seed) : o.out;
+  std::filesystem::create_directories(report.out);
+  const std::string out = report.out;
+  auto say = [&](const std::string& m) {
+    if (o.progress) std::fprintf(o.progress, "%s\n", m.c_str());
+  };
+  RunInfo info;
+  info.scenario = sc.name;
+  info.seed = sc.seed;
+  info.particles = sc.estimator == "posterior" ? 0 : sc.particles;
+  info.waypoint_spacing_mm = sc.spacing_mm;
+
+  Backend backend = make_backend(sc, o.backend);
+  info.hal = backend.hand->name();
+  MetricsRecorder metrics(out + "/metrics.json", info, backend.truth.get());
+  if (!backend.description.empty() && o.backend.hal != "sim") say(sc.name + ": " + backend.description);
+  hal::Hand& hand = *backend.hand;
+  say(sc.name + ": configuring the " + hand.name() + " hand" + (backend.truth ? " (grasping " + sc.object + ")" : ""));
+  if (hal::Status st = hand.configure(); !st.ok()) {
+    if (st.code == hal::Status::Code::kFailed && !backend.truth) throw std::invalid_argument(st.message);
+    throw std::runtime_error(st.message);
+  }
+  if (hal::Status st = hand.activate(); !st.ok()) throw std::runtime_error(st.message);
+  const std::unique_ptr<hal::TagTracker> tracker = make_tracker(hand, backend.object, prior.pose_dims());
+  const std::unique_ptr<filter::Estimator> est = make_estimator(sc, prior);
+  filter::Rng rng = exploration_rng(sc);
+
+  HandLoop loop(hand, *tracker);
+  ProgressPrinter progress(o.progress);
+  if (o.progress) loop.add_observer(&progress);
+  JinvRecorder jinv(out + "/jinv.json", info, prior.actuators);
+  if (o.identify_only) loop.add_observer(&jinv);
+  else loop.add_observer(&metrics);
+  std::unique_ptr<PathCsvRecorder> csv;
+  std::unique_ptr<VideoRecorder> video;
+  std::unique_ptr<PathPlotRecorder> plot;
+  if (!o.identify_only) {
+    csv = std::make_unique<PathCsvRecorder>(out + "/path.csv", backend.truth.get());
+    plot = std::make_unique<PathPlotRecorder>(out + "/path.png", sc.name);
+    loop.add_observer(csv.get());
+    loop.add_observer(plot.get());
+  }
+  for (Observer* ob : o.observers) loop.add_observer(ob);
+
+  // Self-identification (Algorithm 1 through the HAL).
+  const Identification id = identify(loop, *est, rng, identify_settings(sc));
+  if (!id.outcome.ok()) {
+    hand.deactivate();
+    throw std::runtime_error(id.outcome.message);
+  }
+  if (o.identify_only) {
+    hand.deactivate();
+    say(out + "/jinv.json written");
+    report.summary = jinv.summary();
+    report.exit_code = id.converged ? 0 : 1;
+    return report;
+  }
+
+  // Algorithm 2 along the path. The video opens as the path starts (its frames are the steps).
+  if (o.video) {
+    video = std::make_unique<VideoRecorder>(out + "/tracking.mp4", hand.camera(), 1.0 / sc.period_s, backend.truth.get());
+    loop.add_observer(video.get());
+  }
+  const FollowResult fr = follow(loop, id.jinv, shape, id.home, follow_settings(sc));
+  hand.deactivate();
+  report.outcome = fr.outcome;
+  report.summary = metrics.summary();
+  say(out + "/: " + std::to_string(report.summary["waypoints_reached"].get<int>()) + " of " +
+      std::to_string(shape.waypoints.size()) + " waypoints reached, path error " +
+      std::to_string(metrics.path_error_mean_mm()) + " mm mean");
+  report.exit_code = metrics.all_reached() ? 0 : 1;
+  return report;
+}
+
+}  // namespace ijpf::scenarios

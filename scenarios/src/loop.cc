@@ -1,0 +1,217 @@
+#include "ijpf/scenarios/loop.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "ijpf/hal/stop.h"
+
+namespace ijpf::scenarios {
+
+const char* to_string(StageStatus s) {
+  switch (s) {
+    case StageStatus::kOk: return "ok";
+    case StageStatus::kTagLost: return "tag_lost";
+    case StageStatus::kSlipped: return "slipped";
+    case StageStatus::kHandError: return "hand_error";
+    case StageStatus::kStopped: return "stopped";
+  }
+  return "?";
+}
+
+Outcome HandLoop::sense() {
+  if (hal::stop_requested())
+    return {StageStatus::kStopped, std::string("stopped by ") + hal::stop_signal_name() + ": torque off"};
+  if (hal::Status st = hand_.read(&now_.reading, &now_.frame); !st.ok()) return {StageStatus::kHandError, st.message};
+  now_.track = tracker_.track(now_.frame.image);
+  now_.pom.reset();
+  if (now_.track.ok()) now_.pom = now_.track.X_CP.translation();
+  notify([&](Observer& o) { o.on_sample(now_); });
+  return {};
+}
+
+Outcome HandLoop::write(const Eigen::VectorXd& goals) {
+  if (hal::Status st = hand_.write(goals); !st.ok()) return {StageStatus::kHandError, st.message};
+  return {};
+}
+
+Identification identify(HandLoop& loop, filter::Estimator& est, filter::Rng& rng, const IdentifySettings& s) {
+  Identification id;
+  id.estimator = est.name();
+  auto finish = [&](Outcome o) {
+    id.outcome = std::move(o);
+    id.iterations = est.iterations();
+    id.converged = est.converged();
+    id.jinv = est.estimate();
+    id.spread = est.spread();
+    return id;
+  };
+  if (Outcome o = loop.sense(); !o.ok()) return finish(o);
+  Eigen::VectorXd goals = loop.now().reading.positions;
+  id.home = goals;  // exploration stays within +-explore_rad of here
+  const int actuators = static_cast<int>(goals.size());
+  int made = 0;
+  // One exploratory move; the outcome of the hand, the move when the tag was seen before and after.
+  auto explore = [&](std::optional<filter::Move>* move) -> Outcome {
+    const Eigen::VectorXd before = loop.now().reading.positions;
+    const std::optional<Eigen::Vector3d> p0 = loop.now().pom;
+    // Each actuator to a random goal within +-explore_rad of where identification began: moves
+    // of up to twice that, and no random walk away from the grasp. A move shorter than
+    // min_move_ratio * explore_rad (norm over the actuators) is drawn again: a short move's POM
+    // change is mostly tracker noise and tells the estimator little.
+    const Eigen::VectorXd from = goals;
+    for (int draw = 0; draw < 100; ++draw) {
+      for (int a = 0; a < actuators; ++a) goals[a] = id.home[a] + s.explore_rad * (2 * rng.uniform() - 1);
+      if ((goals - from).norm() >= s.min_move_ratio * s.explore_rad) break;
+    }
+    // MOVEHAND of Algorithm 1: the move, then settle_periods of holding the same goals, so the
+    // POM is sampled once the fingers and the object have come to rest.
+    for (int k = 0; k <= s.settle_periods; ++k)
+      if (Outcome o = loop.write(goals); !o.ok()) return o;
+    if (Outcome o = loop.sense(); !o.ok()) return o;
+    ++made;
+    move->reset();
+    const Sample& now = loop.now();
+    if (!p0 || !now.pom) return {};
+    filter::Move m;
+    m.u = now.reading.positions - before;  // the move the encoders saw
+    m.chi_delta = *now.pom - *p0;
+    if (est.pose_dims() == 6) {
+      m.chi_delta.conservativeResize(6);
+      m.chi_delta.tail(3).setZero();
+    }
+    *move = m;
+    return {};
+  };
+  while (est.iterations() < s.max_iterations && !est.converged()) {
+    std::optional<filter::Move> m;
+    if (Outcome o = explore(&m); !o.ok()) return finish(o);
+    ExploreRecord rec;
+    rec.index = made;
+    rec.goals = goals;
+    rec.move = m;
+    if (!m) {
+      loop.notify([&](Observer& ob) { ob.on_explore(rec); });
+      if (++id.lost_moves > s.max_lost_moves)
+        return finish({StageStatus::kTagLost, "identification: the tag was lost on more than " +
+                                                  std::to_string(s.max_lost_moves) + " moves"});
+      continue;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    rec.report = est.update(*m);
+    id.filter_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    id.used.push_back(*m);
+    loop.notify([&](Observer& ob) { ob.on_explore(rec); });
+  }
+  while (static_cast<int>(id.held.size()) < s.held_out && id.lost_moves <= s.max_lost_moves) {
+    std::optional<filter::Move> m;
+    if (Outcome o = explore(&m); !o.ok()) return finish(o);
+    ExploreRecord rec;
+    rec.index = made;
+    rec.held_out = true;
+    rec.goals = goals;
+    rec.move = m;
+    loop.notify([&](Observer& ob) { ob.on_explore(rec); });
+    if (m) id.held.push_back(*m);
+    else ++id.lost_moves;
+  }
+  finish({});
+  if (!id.held.empty()) id.held_out_error = filter::prediction_error(id.jinv, id.held);
+  loop.notify([&](Observer& ob) { ob.on_identified(id); });
+  return id;
+}
+
+FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& shape, const Eigen::VectorXd& home,
+                    const FollowSettings& s) {
+  FollowResult out;
+  PathPlan plan;
+  auto end = [&](Outcome o, std::string stopped) {
+    out.outcome = std::move(o);
+    out.stopped = std::move(stopped);
+    loop.notify([&](Observer& ob) { ob.on_path_end(out); });
+    return out;
+  };
+  // Algorithm 2 along the path, from where identification began.
+  Eigen::VectorXd goals = home;
+  if (Outcome o = loop.write(goals); !o.ok()) return end(o, o.message);
+  if (Outcome o = loop.sense(); !o.ok()) return end(o, o.message);
+  if (!loop.now().pom) {
+    const std::string m = "control: the tag is not in view at the start of the path";
+    return end({StageStatus::kTagLost, m}, m);
+  }
+  goals = loop.now().reading.positions;
+  const Eigen::Vector3d start = *loop.now().pom;
+  // The goal path, absolute, and before it (centred) the approach from the start to the shape's
+  // first point, which the follower follows but the metrics leave out.
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  if (s.centre) offset.head<2>() = -control::centre_xy(shape.waypoints);
+  for (const auto& p : shape.waypoints) plan.waypoints.push_back(start + offset + p);
+  plan.defining = shape.defining;
+  control::Path approach;
+  if (offset.norm() > 0) {
+    approach = control::resample({start, plan.waypoints.front()}, s.spacing);
+    approach.pop_back();               // the shape's first point
+    approach.erase(approach.begin());  // where the POM is
+  }
+  plan.approach = static_cast<int>(approach.size());
+  plan.followed = approach;
+  plan.followed.insert(plan.followed.end(), plan.waypoints.begin(), plan.waypoints.end());
+  control::PathFollower follower(jinv, plan.followed, s.follower);
+  loop.notify([&](Observer& ob) { ob.on_path_start(plan); });
+
+  auto shape_results = [&] {
+    out.results.clear();
+    for (control::WaypointResult r : follower.results())
+      if (r.index >= plan.approach) {
+        r.index -= plan.approach;
+        out.results.push_back(r);
+      }
+  };
+  const int max_steps = static_cast<int>(plan.followed.size()) * (s.follower.max_steps_per_waypoint + 1) + 100;
+  while (!follower.done() && out.steps < max_steps) {
+    const Sample& now = loop.now();
+    const control::FollowStep st = follower.step(now.pom, now.reading.efforts);
+    StepRecord rec;
+    rec.step = out.steps;
+    rec.sample = &now;
+    rec.follow = &st;
+    rec.goals = &goals;
+    rec.on_shape = st.waypoint >= plan.approach;
+    std::string stop;
+    StageStatus why = StageStatus::kOk;
+    if (st.status == control::FollowStatus::kTagLost) {
+      why = StageStatus::kTagLost;
+      stop = "the tag stayed lost for " + std::to_string(s.follower.max_lost_steps) + " steps (" + now.track.reason + ")";
+    } else if (!follower.done()) {
+      // Safety: the POM far from every part of the goal path means the object slipped or fell.
+      const double d = now.pom ? control::distance_to_path(plan.followed, *now.pom) : 0.0;
+      if (d > s.abort_distance) {
+        why = StageStatus::kSlipped;
+        stop = "the POM is " + std::to_string(1e3 * d) + " mm from the goal path: the object slipped or fell";
+      }
+    }
+    rec.applied = why == StageStatus::kOk && !follower.done();
+    loop.notify([&](Observer& ob) { ob.on_step(rec); });
+    if (!rec.applied) {
+      shape_results();
+      if (why != StageStatus::kOk) return end({why, stop}, stop);
+      break;
+    }
+    // Goals are kept within the range around the start that the backend allows.
+    goals += st.du;
+    for (int a = 0; a < goals.size(); ++a) goals[a] = std::clamp(goals[a], home[a] - s.range, home[a] + s.range);
+    ++out.steps;
+    if (Outcome o = loop.write(goals); !o.ok()) {
+      shape_results();
+      return end(o, o.message);
+    }
+    if (Outcome o = loop.sense(); !o.ok()) {
+      shape_results();
+      return end(o, o.message);
+    }
+  }
+  shape_results();
+  return end({}, "");
+}
+
+}  // namespace ijpf::scenarios

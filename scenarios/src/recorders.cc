@@ -1,0 +1,256 @@
+#include "ijpf/scenarios/recorders.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "ijpf/filter/io.h"
+#include "ijpf/hal/video.h"
+
+namespace ijpf::scenarios {
+namespace {
+
+double r3(double v) { return std::round(v * 1000) / 1000; }
+
+nlohmann::json summary_mm(const control::Summary& s, bool with_max) {
+  nlohmann::json j{{"mean", r3(1e3 * s.mean)}, {"std", r3(1e3 * s.std)}};
+  if (with_max) j["max"] = r3(1e3 * s.max);
+  return j;
+}
+
+nlohmann::json matrix_json(const Eigen::MatrixXd& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int i = 0; i < m.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// The paper's figures 4 and 5: goal path red, POM path green, in the camera's view (mm).
+cv::Mat plot_paths(const control::Path& goal, const std::vector<Eigen::Vector3d>& pom, const std::string& title) {
+  const int size = 640, margin = 60;
+  cv::Mat img(size, size, CV_8UC3, cv::Scalar(255, 255, 255));
+  Eigen::Vector2d lo = goal.front().head<2>(), hi = lo;
+  for (const auto& p : goal) lo = lo.cwiseMin(p.head<2>()), hi = hi.cwiseMax(p.head<2>());
+  for (const auto& p : pom) lo = lo.cwiseMin(p.head<2>()), hi = hi.cwiseMax(p.head<2>());
+  const double span = std::max({hi.x() - lo.x(), hi.y() - lo.y(), 1e-3});
+  const double scale = (size - 2 * margin) / span;
+  const Eigen::Vector2d centre = (lo + hi) / 2;
+  auto px = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector2d q = (p.head<2>() - centre) * scale;
+    return cv::Point(static_cast<int>(std::lround((size / 2 + q.x()) * 16)), static_cast<int>(std::lround((size / 2 + q.y()) * 16)));
+  };
+  auto draw = [&](const std::vector<Eigen::Vector3d>& path, const cv::Scalar& c, int w) {
+    std::vector<cv::Point> pts;
+    for (const auto& p : path) pts.push_back(px(p));
+    if (pts.size() >= 2) cv::polylines(img, pts, false, c, w, cv::LINE_AA, 4);
+  };
+  draw(goal, cv::Scalar(40, 40, 220), 2);
+  draw(pom, cv::Scalar(40, 170, 40), 2);
+  // A 1 mm scale bar.
+  const int bar = static_cast<int>(std::lround(1e-3 * scale));
+  cv::line(img, cv::Point(margin, size - 30), cv::Point(margin + bar, size - 30), cv::Scalar(0, 0, 0), 2);
+  cv::putText(img, "1 mm", cv::Point(margin + bar + 8, size - 25), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, title, cv::Point(margin, 30), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, "goal", cv::Point(size - 160, 30), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(40, 40, 220), 1, cv::LINE_AA);
+  cv::putText(img, "POM", cv::Point(size - 100, 30), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(40, 170, 40), 1, cv::LINE_AA);
+  return img;
+}
+
+}  // namespace
+
+// Progress.
+
+void ProgressPrinter::say(const std::string& line) const { std::fprintf(out_, "%s\n", line.c_str()); }
+
+void ProgressPrinter::on_explore(const ExploreRecord& r) {
+  if (r.held_out || !r.move) return;
+  say("  move " + std::to_string(r.report.iteration) + ": prediction error " +
+      std::to_string(r.report.prediction_error) + (r.report.converged ? " (converged)" : ""));
+}
+
+void ProgressPrinter::on_identified(const Identification& id) {
+  std::ostringstream m;
+  m << "J^+ estimate (rad per mm):\n" << id.jinv / 1000;
+  say(m.str());
+  say("identified J^+ in " + std::to_string(id.iterations) + " moves (" + (id.converged ? "converged" : "not converged") +
+      "); held-out prediction error " + std::to_string(id.held_out_error));
+}
+
+void ProgressPrinter::on_step(const StepRecord& r) {
+  if (!r.sample->pom) {
+    if (lost_reason_.empty())
+      say("step " + std::to_string(r.step) + ": the tag is lost (" + r.sample->track.reason + "); holding still");
+    lost_reason_ = r.sample->track.reason;
+  } else if (!lost_reason_.empty()) {
+    say("step " + std::to_string(r.step) + ": the tag is back");
+    lost_reason_.clear();
+  }
+}
+
+void ProgressPrinter::on_path_end(const FollowResult& r) {
+  if (!r.stopped.empty()) say("stopping: " + r.stopped);
+}
+
+// path.csv.
+
+const char* PathCsvRecorder::header() {
+  return "step,time_s,goal_x_mm,goal_y_mm,goal_z_mm,pom_x_mm,pom_y_mm,pom_z_mm,true_x_mm,true_y_mm,true_z_mm,"
+         "u_thumb,u_right,u_left,tension_thumb_n,tension_right_n,tension_left_n,status,phase,grip\n";
+}
+
+void PathCsvRecorder::on_step(const StepRecord& r) {
+  const Sample& now = *r.sample;
+  const control::FollowStep& st = *r.follow;
+  const Eigen::VectorXd& goals = *r.goals;
+  const Eigen::Vector3d truth = truth_ ? truth_->pom_in_camera() : Eigen::Vector3d::Constant(NAN);
+  const Eigen::VectorXd tension = truth_ ? truth_->tendon_tensions() : Eigen::VectorXd::Constant(goals.size(), NAN);
+  const Eigen::Vector3d g = 1e3 * st.goal, t = 1e3 * truth;
+  const Eigen::Vector3d p = now.pom ? Eigen::Vector3d(1e3 * *now.pom) : Eigen::Vector3d::Constant(NAN);
+  char line[640];
+  std::snprintf(line, sizeof line, "%d,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.2f,%.2f,%.2f,%s,%s,%d\n",
+                r.step, now.frame.stamp, g.x(), g.y(), g.z(), p.x(), p.y(), p.z(), t.x(), t.y(), t.z(), goals[0],
+                goals[1], goals[2], tension[0], tension[1], tension[2], control::to_string(st.status),
+                r.on_shape ? "path" : "approach", st.grip ? 1 : 0);
+  text_ += line;
+}
+
+void PathCsvRecorder::on_path_end(const FollowResult&) { filter::write_file_atomically(path_, header() + text_); }
+
+// tracking.mp4.
+
+VideoRecorder::VideoRecorder(const std::string& path, const hal::CameraIntrinsics& camera, double fps, GroundTruth* truth)
+    : path_(path), camera_(camera), fps_(fps), truth_(truth) {
+  video_ = std::make_unique<hal::VideoFile>(path_, 2 * camera_.width, camera_.height, fps_);
+}
+VideoRecorder::~VideoRecorder() = default;
+
+void VideoRecorder::on_path_start(const PathPlan& plan) { goal_ = plan.waypoints; }
+
+void VideoRecorder::on_step(const StepRecord& r) {
+  if (!video_) return;
+  if (r.sample->pom && r.on_shape) pom_.push_back(*r.sample->pom);
+  cv::Mat palm = r.sample->frame.image.clone();
+  hal::draw_tracking_overlay(&palm, camera_, r.sample->track, goal_, pom_);
+  // The twin's outside view beside the palm camera; on the real hand the palm view alone, at
+  // the same frame size (the other half black).
+  cv::Mat both;
+  cv::hconcat(palm, truth_ ? truth_->outside_view() : cv::Mat::zeros(palm.size(), palm.type()), both);
+  video_->write(both);
+}
+
+void VideoRecorder::on_path_end(const FollowResult&) {
+  if (video_) video_->close();
+}
+
+// path.png.
+
+void PathPlotRecorder::on_step(const StepRecord& r) {
+  if (r.sample->pom && r.on_shape) pom_.push_back(*r.sample->pom);
+}
+
+void PathPlotRecorder::on_path_end(const FollowResult&) {
+  if (goal_.empty()) return;
+  const cv::Mat plot = plot_paths(goal_, pom_, title_);
+  const std::string tmp = (std::filesystem::path(path_).parent_path() / ".partial-path.png").string();
+  if (!cv::imwrite(tmp, plot)) throw std::runtime_error(path_ + ": could not write");
+  std::filesystem::rename(tmp, path_);
+}
+
+// metrics.json.
+
+MetricsRecorder::MetricsRecorder(std::string path, RunInfo info, const GroundTruth* truth)
+    : path_(std::move(path)), info_(std::move(info)), truth_(truth), start_(now_s()) {}
+
+void MetricsRecorder::on_sample(const Sample& s) {
+  ++frames_;
+  if (s.pom) {
+    if (truth_) pose_errors_.push_back((*s.pom - truth_->pom_in_camera()).norm());
+  } else {
+    ++lost_frames_;
+  }
+  stamp_ = s.reading.stamp;
+}
+
+void MetricsRecorder::on_identified(const Identification& id) {
+  identification_ = {{"iterations", id.iterations},
+                     {"converged", id.converged},
+                     {"estimator", id.estimator},
+                     {"particles", info_.particles},
+                     {"filter_hz", id.filter_seconds > 0 ? std::round(id.iterations / id.filter_seconds * 10) / 10 : 0.0},
+                     {"prediction_error", std::isfinite(id.held_out_error) ? nlohmann::json(r3(id.held_out_error)) : nlohmann::json()},
+                     {"held_out_moves", static_cast<int>(id.held.size())}};
+}
+
+void MetricsRecorder::on_path_start(const PathPlan& plan) {
+  metrics_ = std::make_unique<control::PathMetrics>(plan.waypoints);
+  waypoints_ = static_cast<int>(plan.waypoints.size());
+}
+
+void MetricsRecorder::on_step(const StepRecord& r) {
+  if (metrics_ && r.sample->pom && r.on_shape) metrics_->add_step(r.follow->goal, *r.sample->pom);
+}
+
+double MetricsRecorder::path_error_mean_mm() const { return metrics_ ? 1e3 * metrics_->path_error().mean : NAN; }
+
+void MetricsRecorder::on_path_end(const FollowResult& r) {
+  if (!metrics_) metrics_ = std::make_unique<control::PathMetrics>(control::Path{});
+  const int reached = static_cast<int>(std::count_if(r.results.begin(), r.results.end(), [](const auto& w) { return w.reached; }));
+  const control::Summary wp = control::PathMetrics::waypoint_error(r.results);
+  const control::Summary pe = control::summarize(pose_errors_);
+  nlohmann::json& j = json_;
+  j = nlohmann::json::object();
+  j["scenario"] = info_.scenario;
+  j["seed"] = info_.seed;
+  j["hal"] = info_.hal;
+  j["identification"] = identification_;
+  j["stepwise_error_mm"] = {{"x", summary_mm(metrics_->stepwise(0), false)},
+                            {"y", summary_mm(metrics_->stepwise(1), false)},
+                            {"z", summary_mm(metrics_->stepwise(2), false)}};
+  j["waypoint_error_mm"] = {{"mean", r3(1e3 * wp.mean)}, {"std", r3(1e3 * wp.std)}, {"count", wp.count}};
+  j["path_error_mm"] = summary_mm(metrics_->path_error(), true);
+  j["waypoint_spacing_mm"] = info_.waypoint_spacing_mm;
+  j["waypoints_reached"] = reached;
+  j["waypoints_total"] = waypoints_;
+  j["control_steps"] = r.steps;
+  j["stopped"] = r.stopped.empty() ? nlohmann::json() : nlohmann::json(r.stopped);
+  j["wall_time_s"] = std::round((now_s() - start_) * 10) / 10;
+  j["sim_time_s"] = std::round(stamp_ * 10) / 10;
+  j["tracking"] = {{"frames", frames_}, {"lost_frames", lost_frames_},
+                   {"pose_error_mm", {{"mean", r3(1e3 * pe.mean)}, {"max", r3(1e3 * pe.max)}}}};
+  all_reached_ = waypoints_ > 0 && reached == waypoints_;
+  filter::write_file_atomically(path_, j.dump(2) + "\n");
+}
+
+// jinv.json.
+
+void JinvRecorder::on_identified(const Identification& id) {
+  nlohmann::json j;
+  const nlohmann::json error = std::isfinite(id.held_out_error) ? nlohmann::json(id.held_out_error) : nlohmann::json();
+  j["scenario"] = info_.scenario;
+  j["seed"] = info_.seed;
+  j["hal"] = info_.hal;
+  j["estimator"] = id.estimator;
+  j["iterations"] = id.iterations;
+  j["converged"] = id.converged;
+  j["prediction_error"] = error;
+  j["held_out_moves"] = static_cast<int>(id.held.size());
+  j["units"] = "actuator rad per POM m (x, y, z in the camera frame)";
+  j["actuators"] = actuators_;
+  j["jinv"] = matrix_json(id.jinv);
+  j["spread"] = matrix_json(id.spread);
+  filter::write_file_atomically(path_, j.dump(2) + "\n");
+  line_ = {{"iterations", id.iterations}, {"converged", id.converged}, {"prediction_error", error}};
+}
+
+}  // namespace ijpf::scenarios
