@@ -14,7 +14,7 @@ target_link_libraries(ijpf_filter_tests PRIVATE ijpf::filter GTest::gtest_main i
 gtest_discover_tests(ijpf_filter_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 # Algorithm 2, paths and metrics (unit).
-add_executable(ijpf_control_tests control/follower_test.cc control/path_test.cc)
+add_executable(ijpf_control_tests control/follower_test.cc control/metrics_test.cc control/path_test.cc)
 target_link_libraries(ijpf_control_tests PRIVATE ijpf::control GTest::gtest_main ijpf_options)
 gtest_discover_tests(ijpf_control_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 

@@ -88,6 +88,7 @@ FollowStep PathFollower::step(const std::optional<Eigen::Vector3d>& pom, const E
     WaypointResult r;
     r.index = index_;
     r.reached = distance(waypoints_[index_]) <= s_.tolerance;
+    r.xy_only = r.reached && (waypoints_[index_] - *pom).norm() > s_.tolerance;
     r.steps = steps_;
     r.goal = waypoints_[index_];
     r.pom = *pom;

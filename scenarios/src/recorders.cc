@@ -173,6 +173,9 @@ MetricsRecorder::MetricsRecorder(std::string path, RunInfo info, const GroundTru
     : path_(std::move(path)), info_(std::move(info)), truth_(truth), start_(now_s()) {}
 
 void MetricsRecorder::on_sample(const Sample& s) {
+  // The step-result reading: the goal the last step aimed at against the POM after it.
+  if (aimed_ && s.pom) metrics_->add_step_result(*aimed_, *s.pom);
+  aimed_.reset();
   ++frames_;
   if (s.pom) {
     if (truth_) pose_errors_.push_back((*s.pom - truth_->pom_in_camera()).norm());
@@ -195,10 +198,13 @@ void MetricsRecorder::on_identified(const Identification& id) {
 void MetricsRecorder::on_path_start(const PathPlan& plan) {
   metrics_ = std::make_unique<control::PathMetrics>(plan.waypoints);
   waypoints_ = static_cast<int>(plan.waypoints.size());
+  defining_ = plan.defining;
 }
 
 void MetricsRecorder::on_step(const StepRecord& r) {
-  if (metrics_ && r.sample->pom && r.on_shape) metrics_->add_step(r.follow->goal, *r.sample->pom);
+  if (!metrics_ || !r.on_shape) return;
+  if (r.sample->pom) metrics_->add_step(r.follow->goal, *r.sample->pom);  // the lag reading
+  if (r.applied) aimed_ = r.follow->goal;
 }
 
 double MetricsRecorder::path_error_mean_mm() const { return metrics_ ? 1e3 * metrics_->path_error().mean : NAN; }
@@ -206,7 +212,21 @@ double MetricsRecorder::path_error_mean_mm() const { return metrics_ ? 1e3 * met
 void MetricsRecorder::on_path_end(const FollowResult& r) {
   if (!metrics_) metrics_ = std::make_unique<control::PathMetrics>(control::Path{});
   const int reached = static_cast<int>(std::count_if(r.results.begin(), r.results.end(), [](const auto& w) { return w.reached; }));
-  const control::Summary wp = control::PathMetrics::waypoint_error(r.results);
+  const int xy_only = static_cast<int>(std::count_if(r.results.begin(), r.results.end(), [](const auto& w) { return w.xy_only; }));
+  const control::Summary wp_all = control::PathMetrics::waypoint_error(r.results);
+  const control::Summary wp = control::PathMetrics::waypoint_error(r.results, defining_);
+  auto axes = [&](auto reading) {
+    nlohmann::json a = {{"x", summary_mm((metrics_.get()->*reading)(0), false)},
+                        {"y", summary_mm((metrics_.get()->*reading)(1), false)},
+                        {"z", summary_mm((metrics_.get()->*reading)(2), false)}};
+    a["steps"] = (metrics_.get()->*reading)(0).count;
+    return a;
+  };
+  auto errors = [](const control::Summary& w) {
+    return nlohmann::json{{"mean", w.count ? nlohmann::json(r3(1e3 * w.mean)) : nlohmann::json()},
+                          {"std", w.count ? nlohmann::json(r3(1e3 * w.std)) : nlohmann::json()},
+                          {"count", w.count}};
+  };
   const control::Summary pe = control::summarize(pose_errors_);
   nlohmann::json& j = json_;
   j = nlohmann::json::object();
@@ -214,13 +234,19 @@ void MetricsRecorder::on_path_end(const FollowResult& r) {
   j["seed"] = info_.seed;
   j["hal"] = info_.hal;
   j["identification"] = identification_;
-  j["stepwise_error_mm"] = {{"x", summary_mm(metrics_->stepwise(0), false)},
-                            {"y", summary_mm(metrics_->stepwise(1), false)},
-                            {"z", summary_mm(metrics_->stepwise(2), false)}};
-  j["waypoint_error_mm"] = {{"mean", r3(1e3 * wp.mean)}, {"std", r3(1e3 * wp.std)}, {"count", wp.count}};
+  // Table II's stepwise error in both readings; x, y, z at the top are the lag reading (the
+  // design doc's fields).
+  const nlohmann::json lag = axes(&control::PathMetrics::lag);
+  j["stepwise_error_mm"] = {{"x", lag["x"]}, {"y", lag["y"]}, {"z", lag["z"]},
+                            {"lag", lag}, {"step_result", axes(&control::PathMetrics::step_result)}};
+  // Section IV-D at the shape's defining points (its segment ends), and over every waypoint.
+  j["waypoint_error_mm"] = errors(wp);
+  j["resampled_waypoint_error_mm"] = errors(wp_all);
   j["path_error_mm"] = summary_mm(metrics_->path_error(), true);
   j["waypoint_spacing_mm"] = info_.waypoint_spacing_mm;
   j["waypoints_reached"] = reached;
+  j["waypoints_reached_3d"] = reached - xy_only;
+  j["waypoints_reached_xy_only"] = xy_only;
   j["waypoints_total"] = waypoints_;
   j["control_steps"] = r.steps;
   j["stopped"] = r.stopped.empty() ? nlohmann::json() : nlohmann::json(r.stopped);

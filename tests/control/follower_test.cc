@@ -7,7 +7,6 @@
 #include <cmath>
 
 #include "ijpf/control/follower.h"
-#include "ijpf/control/metrics.h"
 
 namespace ijpf::control {
 namespace {
@@ -176,24 +175,6 @@ TEST(Follower, GripGuardHoldsTheSlackestTendonAndGivesWayInDepth) {
   // The guard needs a load per actuator.
   EXPECT_THROW(g.step(plant.pom(), Eigen::Vector2d(0.3, 0.3)), std::invalid_argument);
   EXPECT_THROW(g.step(plant.pom()), std::invalid_argument);
-}
-
-TEST(Metrics, SummariesAndPathErrorFromGeometry) {
-  const Summary s = summarize({1, 2, 3, 4});
-  EXPECT_DOUBLE_EQ(s.mean, 2.5);
-  EXPECT_DOUBLE_EQ(s.std, std::sqrt(1.25));
-  EXPECT_DOUBLE_EQ(s.max, 4);
-  PathMetrics m({{0, 0, 0}, {0.01, 0, 0}});
-  m.add_step({0.004, 0, 0}, {0.005, 0.001, 0});   // 1 mm off the line
-  m.add_step({0.010, 0, 0}, {0.007, -0.003, 0});  // 3 mm off
-  EXPECT_NEAR(m.path_error().mean, 0.002, 1e-15);
-  EXPECT_NEAR(m.path_error().max, 0.003, 1e-15);
-  EXPECT_NEAR(m.stepwise(0).mean, 0.002, 1e-15);  // |0.004-0.005|, |0.010-0.007|
-  EXPECT_NEAR(m.stepwise(1).mean, 0.002, 1e-15);
-  WaypointResult a, b;
-  a.goal = {0, 0, 0}, a.pom = {0.0003, 0.0004, 0};
-  b.goal = {0, 0, 0}, b.pom = {0, 0, 0.001};
-  EXPECT_NEAR(PathMetrics::waypoint_error({a, b}).mean, 0.00075, 1e-15);
 }
 
 }  // namespace

@@ -27,7 +27,16 @@ TEST(Scenario, SmallHeartEndToEndWithVideo) {
   for (const char* axis : {"x", "y", "z"}) {
     EXPECT_TRUE(m["stepwise_error_mm"][axis].contains("mean"));
     EXPECT_TRUE(m["stepwise_error_mm"][axis].contains("std"));
+    for (const char* reading : {"lag", "step_result"}) {
+      EXPECT_TRUE(m["stepwise_error_mm"][reading][axis].contains("mean")) << reading;
+      EXPECT_TRUE(m["stepwise_error_mm"][reading][axis].contains("std")) << reading;
+    }
   }
+  // The heart's 121 outline points are its defining points (section IV-D's segment ends).
+  EXPECT_EQ(m["waypoint_error_mm"]["count"], 121);
+  EXPECT_EQ(m["resampled_waypoint_error_mm"]["count"], m["waypoints_total"]);
+  EXPECT_EQ(m["waypoints_reached_3d"].get<int>() + m["waypoints_reached_xy_only"].get<int>(),
+            m["waypoints_reached"].get<int>());
   EXPECT_EQ(m["hal"], "sim");
   EXPECT_EQ(m["waypoints_reached"], m["waypoints_total"]);
   EXPECT_GT(m["waypoints_total"].get<int>(), 300);  // 17 mm round, at 0.05 mm spacing

@@ -55,6 +55,9 @@ struct FollowStep {
 struct WaypointResult {
   int index = 0;
   bool reached = false;
+  // Reached with the grip guard holding the depth free: within the tolerance in x and y, not in
+  // 3-D (counted apart from waypoints reached in 3-D).
+  bool xy_only = false;
   int steps = 0;
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();
   Eigen::Vector3d pom = Eigen::Vector3d::Zero();  // where the POM was when it ended

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -122,6 +123,8 @@ class MetricsRecorder : public Observer {
   nlohmann::json identification_;
   std::unique_ptr<control::PathMetrics> metrics_;
   int waypoints_ = 0;
+  std::vector<int> defining_;
+  std::optional<Eigen::Vector3d> aimed_;  // the goal of the step just sent, until the next sample
   nlohmann::json json_;
   bool all_reached_ = false;
 };
