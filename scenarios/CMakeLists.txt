@@ -11,6 +11,8 @@ target_include_directories(ijpf_scenarios
 target_link_libraries(ijpf_scenarios
   PUBLIC ijpf::control ijpf::filter ijpf::hal ijpf::dynamixel ijpf::sim nlohmann_json::nlohmann_json opencv_core
   PRIVATE yaml-cpp opencv_imgcodecs opencv_imgproc ijpf_options)
+# Where scenario files' relative names fall back to (scenario.h, repository_root()).
+target_compile_definitions(ijpf_scenarios PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(TARGETS ijpf_scenarios EXPORT ijpfTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 

@@ -25,7 +25,9 @@ class TwinTruth : public GroundTruth {
 
 }  // namespace
 
-Backend make_backend(const Scenario& sc, const BackendOptions& o) {
+Backend make_backend(const Scenario& scenario, const BackendOptions& o) {
+  Scenario sc = scenario;
+  resolve_files(&sc);
   Backend b;
   try {
     b.object = sim::load_object_model(sc.object);
@@ -55,7 +57,7 @@ Backend make_backend(const Scenario& sc, const BackendOptions& o) {
     b.hand = std::move(hand);
     b.description = "the twin, grasping " + sc.object;
   } else if (o.hal == "dynamixel") {
-    dynamixel::HandConfig hw = load_hardware(o.hardware, o.overrides);
+    dynamixel::HandConfig hw = load_hardware(find_file(o.hardware, "--hardware", "ijpf"), o.overrides);
     if (hw.camera.empty() || hw.camera == "none")
       throw std::invalid_argument(o.hardware + ": camera.source: a scenario needs the palm camera (not 'none')");
     b.description = "hardware " + o.hardware + " on " + hw.port + " at " + std::to_string(hw.baud) + " baud, camera " + hw.camera;

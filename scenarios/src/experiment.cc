@@ -18,7 +18,7 @@ control::Path goal_path(const Scenario& s) {
   if (s.path_kind == "heart") return control::heart_path(s.width_mm * 1e-3, s.height_mm * 1e-3);
   if (s.path_kind == "star") return control::star_path(s.size_mm * 1e-3, s.tips);
   if (s.path_kind == "brush") return control::brush_path(s.length_mm * 1e-3, s.pitch_mm * 1e-3, s.strokes);
-  return control::csv_path(s.csv);
+  return control::csv_path(s.files_resolved ? s.csv : find_scenario_file(s, s.csv, "path.file"));
 }
 
 }  // namespace
@@ -76,11 +76,10 @@ FollowSettings follow_settings(const Scenario& sc) {
   return s;
 }
 
-RunReport run_experiment(const Scenario& sc, const RunOptions& o) {
+RunReport run_experiment(const Scenario& scenario, const RunOptions& o) {
   // Everything that can be wrong with the input, before anything moves.
-  for (const auto& [key, file] : {std::pair{"object", sc.object}, {"hand", sc.hand}, {"prior", sc.prior}})
-    if (!std::filesystem::exists(file))
-      throw ScenarioError(sc.source + ": " + key + ": no such file '" + file + "'");
+  Scenario sc = scenario;
+  resolve_files(&sc);
   const filter::Prior prior = filter::load_prior(sc.prior);
   if (prior.actuator_count() != 3) throw ScenarioError(sc.source + ": prior: needs 3 actuator rows");
   const Shape shape = shape_of(sc);

@@ -1,6 +1,9 @@
 #include "ijpf/scenarios/scenario.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 
 #include "yaml_reader.h"
 
@@ -11,7 +14,10 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   s.source = path;
   YAML::Node root = load_yaml(path, "scenario file");
   if (!root.IsMap()) throw ScenarioError(path + ": a scenario is a map of keys");
-  for (const auto& set : sets) apply_set(root, set, path);
+  for (const auto& set : sets) {
+    apply_set(root, set, path);
+    s.set_on_command_line.insert(set.substr(0, set.find('=')));
+  }
   const Reader r{path};
   bool have_object = false, have_path = false;
   section(r, root, "", {
@@ -87,6 +93,58 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   if (s.path_kind == "csv" && s.csv.empty()) r.fail("path.file", "missing for a csv path");
   if (s.path_kind == "heart" && s.width_mm == 0) s.width_mm = s.height_mm;
   return s;
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The first of `candidates` that exists, or a ScenarioError listing them all.
+std::string first_existing(const std::vector<fs::path>& candidates, const std::string& context, const std::string& key,
+                           const std::string& name) {
+  std::vector<std::string> tried;
+  for (const fs::path& c : candidates) {
+    const std::string p = c.lexically_normal().string();
+    if (std::find(tried.begin(), tried.end(), p) != tried.end()) continue;
+    tried.push_back(p);
+    std::error_code ec;
+    if (fs::is_regular_file(c, ec)) return p;
+  }
+  std::string list;
+  for (const auto& t : tried) list += (list.empty() ? "" : ", ") + t;
+  throw ScenarioError(context + ": " + key + ": no such file '" + name + "' (tried " + list + ")");
+}
+
+}  // namespace
+
+std::string repository_root() {
+  if (const char* env = std::getenv("IJPF_ROOT"); env && *env) return env;
+  return IJPF_SOURCE_DIR;
+}
+
+std::string find_file(const std::string& name, const std::string& key, const std::string& context) {
+  const fs::path p(name);
+  if (p.is_absolute()) return first_existing({p}, context, key, name);
+  return first_existing({fs::current_path() / p, fs::path(repository_root()) / p}, context, key, name);
+}
+
+std::string find_scenario_file(const Scenario& s, const std::string& value, const std::string& key) {
+  const fs::path p(value);
+  if (p.is_absolute()) return first_existing({p}, s.source, key, value);
+  std::vector<fs::path> candidates;
+  if (s.set_on_command_line.count(key)) candidates.push_back(fs::current_path() / p);
+  candidates.push_back(fs::absolute(fs::path(s.source)).parent_path() / p);
+  candidates.push_back(fs::path(repository_root()) / p);
+  return first_existing(candidates, s.source, key, value);
+}
+
+void resolve_files(Scenario* s) {
+  if (s->files_resolved) return;
+  s->object = find_scenario_file(*s, s->object, "object");
+  s->hand = find_scenario_file(*s, s->hand, "hand");
+  s->prior = find_scenario_file(*s, s->prior, "prior");
+  if (s->path_kind == "csv") s->csv = find_scenario_file(*s, s->csv, "path.file");
+  s->files_resolved = true;
 }
 
 }  // namespace ijpf::scenarios

@@ -3,7 +3,11 @@
 // source tree. Every waypoint reached, metrics.json in the design doc's schema, path.csv and
 // path.png written, and tracking.mp4 readable with one frame per control step.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <algorithm>
+#include <iterator>
 
 #include <cstdlib>
 #include <filesystem>
@@ -53,6 +57,52 @@ TEST(Scenario, SmallHeartEndToEndWithVideo) {
   while (video.read(frame)) ++frames;
   EXPECT_EQ(frames, m["control_steps"].get<int>() + 1);
   std::filesystem::remove_all(out);
+}
+
+
+nlohmann::json read_json(const std::string& file) {
+  std::ifstream in(file);
+  EXPECT_TRUE(in) << file;
+  return in ? nlohmann::json::parse(in) : nlohmann::json();
+}
+
+// A shipped scenario named by its absolute path runs from any working directory (its files are
+// found from its folder, then the repository), and the same scenario and seed run twice give the
+// same metrics.json, apart from the figures that time the machine (wall_time_s, filter_hz).
+TEST(Scenario, RunsFromAnyFolderAndTheSameSeedGivesTheSameMetrics) {
+  const std::string base = ::testing::TempDir() + "ijpf_repeat_" + std::to_string(getpid());
+  nlohmann::json m[2];
+  for (int i = 0; i < 2; ++i) {
+    const std::string out = base + "_" + std::to_string(i);
+    const std::string cmd = "cd /tmp && " IJPF_BINARY " run " IJPF_SOURCE_DIR "/scenarios/icra_c.yaml --seed 7 --no-video --quiet --out " +
+                            out + " > /dev/null";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    m[i] = read_json(out + "/metrics.json");
+    std::filesystem::remove_all(out);
+    ASSERT_TRUE(m[i].contains("wall_time_s"));
+    m[i].erase("wall_time_s");
+    m[i]["identification"].erase("filter_hz");
+  }
+  EXPECT_EQ(m[0], m[1]) << m[0].dump() << "\n" << m[1].dump();
+  EXPECT_EQ(m[0]["waypoints_reached"], m[0]["waypoints_total"]);
+}
+
+// A scenario whose object file is missing: exit 2 and one line naming every path tried.
+TEST(Scenario, AMissingObjectFileNamesEveryPathTried) {
+  const std::string dir = ::testing::TempDir() + "ijpf_missing_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/s.yaml") << "name: t\nobject: objects/nope.urdf\npath: {kind: text, text: \"I\"}\n";
+  const std::string err = dir + "/err.txt";
+  const std::string cmd = "cd /tmp && " IJPF_BINARY " run " + dir + "/s.yaml --quiet 2> " + err;
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  std::ifstream in(err);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find(dir + "/objects/nope.urdf"), std::string::npos) << text;
+  EXPECT_NE(text.find(IJPF_SOURCE_DIR "/objects/nope.urdf"), std::string::npos) << text;
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "ijpf/scenarios/scenario.h"
@@ -61,6 +62,49 @@ TEST(ScenarioFile, SetOverridesAKey) {
   EXPECT_EQ(s.particles, 2000);
   EXPECT_EQ(s.seed, 9u);
   EXPECT_EQ(s.pixel_noise, 0.0);
+}
+
+
+// Files a scenario names are found from its own folder, then from the repository, so a scenario
+// runs from any working directory; one named with --set is looked for from the working
+// directory first. A missing one names every path tried.
+TEST(ScenarioFile, FilesResolveFromTheScenariosFolderThenTheRepository) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(::testing::TempDir()) / ("ijpf_resolve_" + std::to_string(getpid()));
+  fs::create_directories(dir / "objects");
+  std::ofstream(dir / "objects" / "mine.urdf") << "<robot/>";
+  std::ofstream(dir / "s.yaml") << "name: t\nobject: objects/mine.urdf\npath: {kind: text, text: \"I\"}\n";
+  Scenario s = load_scenario((dir / "s.yaml").string());
+  resolve_files(&s);
+  EXPECT_EQ(fs::path(s.object), dir / "objects" / "mine.urdf");  // beside the scenario
+  EXPECT_EQ(fs::path(s.hand), fs::path(IJPF_SOURCE_DIR) / "urdf" / "model_o.urdf");  // the repository's
+  EXPECT_EQ(fs::path(s.prior), fs::path(IJPF_SOURCE_DIR) / "data" / "model_o_prior.json");
+
+  // A shipped scenario, loaded from elsewhere: its urdf/objects/... is the repository's.
+  const fs::path here = fs::current_path();
+  fs::current_path(dir);
+  Scenario shipped = load_scenario(IJPF_SOURCE_DIR "/scenarios/icra_c.yaml");
+  resolve_files(&shipped);
+  EXPECT_EQ(fs::path(shipped.object), fs::path(IJPF_SOURCE_DIR) / "urdf" / "objects" / "blue_oval.urdf");
+  // --set object=objects/mine.urdf: from the working directory (dir) first.
+  Scenario set = load_scenario(IJPF_SOURCE_DIR "/scenarios/icra_c.yaml", {"object=objects/mine.urdf"});
+  resolve_files(&set);
+  EXPECT_EQ(fs::path(set.object), dir / "objects" / "mine.urdf");
+  fs::current_path(here);
+
+  std::ofstream(dir / "missing.yaml") << "name: t\nobject: objects/nope.urdf\npath: {kind: text, text: \"I\"}\n";
+  Scenario missing = load_scenario((dir / "missing.yaml").string());
+  try {
+    resolve_files(&missing);
+    ADD_FAILURE() << "a missing object file was accepted";
+  } catch (const ScenarioError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("object: no such file 'objects/nope.urdf'"), std::string::npos) << m;
+    EXPECT_NE(m.find((dir / "objects" / "nope.urdf").string()), std::string::npos) << m;
+    EXPECT_NE(m.find((fs::path(IJPF_SOURCE_DIR) / "objects" / "nope.urdf").string()), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace

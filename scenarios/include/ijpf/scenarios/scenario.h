@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -16,6 +17,9 @@ class ScenarioError : public std::runtime_error {
 
 struct Scenario {
   std::string source;  // the file
+  // Keys given with --set (a file named there is looked for from the working directory first).
+  std::set<std::string> set_on_command_line;
+  bool files_resolved = false;  // resolve_files() has run
   std::string name;
   std::string hand = "urdf/model_o.urdf";
   std::string object;  // object URDF
@@ -73,7 +77,21 @@ struct Scenario {
 };
 
 // Reads and validates; `sets` are "key=value" overrides (key with dots: filter.particles),
-// applied before validation.
+// applied before validation. Names no file but the scenario itself: see resolve_files().
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets = {});
+
+// Finds the files a scenario names (object, hand, prior, path.file) and replaces each with the
+// path found: a relative name is looked for in the scenario file's folder, then in the
+// repository's (repository_root()); one given with --set first from the working directory.
+// Throws ScenarioError naming the key and every path tried.
+void resolve_files(Scenario* scenario);
+// One file the scenario names under `key`, found as resolve_files() does.
+std::string find_scenario_file(const Scenario& scenario, const std::string& value, const std::string& key);
+// The folder relative file names fall back to: $IJPF_ROOT if set, else the source tree this
+// build of ijpf came from.
+std::string repository_root();
+// `name` as resolve_files() would find it (`key` for the message): the working directory, then
+// the repository. For files named on the command line (a hardware file).
+std::string find_file(const std::string& name, const std::string& key, const std::string& context);
 
 }  // namespace ijpf::scenarios
