@@ -1,6 +1,9 @@
 #include "ijpf/scenarios/backend.h"
 
+#include <cmath>
+
 #include "ijpf/dynamixel/dynamixel_hand.h"
+#include "ijpf/filter/rng.h"
 #include "ijpf/hal/stop.h"
 #include "ijpf/sim/hand_model.h"
 #include "ijpf/sim/sim_hand.h"
@@ -24,6 +27,33 @@ class TwinTruth : public GroundTruth {
 };
 
 }  // namespace
+
+GraspDraw draw_grasp(const Scenario& sc) {
+  filter::Rng rng(sc.seed, 0x6772617370ULL);  // "grasp"
+  double u[8];
+  for (double& x : u) x = 2 * rng.uniform() - 1;  // uniform in [-1, 1)
+  GraspDraw d;
+  d.varied = sc.vary_grasp;
+  if (!sc.vary_grasp) return d;
+  d.placement = 1e-3 * sc.placement_mm * Eigen::Vector2d(u[0], u[1]);
+  d.yaw = sc.yaw_deg * M_PI / 180 * u[2];
+  d.friction_scale = 1 + sc.friction_frac * u[3];
+  d.mass_scale = 1 + sc.mass_frac * u[4];
+  for (int i = 0; i < 3; ++i) d.servo_offset_counts[i] = sc.servo_offset_counts * u[5 + i];
+  return d;
+}
+
+nlohmann::json to_json(const GraspDraw& d) {
+  auto r4 = [](double v) { return std::round(v * 1e4) / 1e4; };
+  nlohmann::json offsets = nlohmann::json::array();
+  for (double o : d.servo_offset_counts) offsets.push_back(r4(o));
+  return {{"varied", d.varied},
+          {"placement_mm", {r4(1e3 * d.placement.x()), r4(1e3 * d.placement.y())}},
+          {"yaw_deg", r4(d.yaw * 180 / M_PI)},
+          {"friction_scale", r4(d.friction_scale)},
+          {"mass_scale", r4(d.mass_scale)},
+          {"servo_offset_counts", offsets}};
+}
 
 Backend make_backend(const Scenario& scenario, const BackendOptions& o) {
   Scenario sc = scenario;
@@ -52,6 +82,14 @@ Backend make_backend(const Scenario& scenario, const BackendOptions& o) {
     hs.deadband_ticks = sc.deadband_ticks;
     hs.grasp.holding_tension = sc.holding_tension_n;
     hs.goal_range = sc.range_rad + sc.explore_rad;
+    // This trial's grasp.
+    const GraspDraw d = draw_grasp(sc);
+    hs.placement_offset = d.placement;
+    hs.yaw_offset = d.yaw;
+    hs.friction_scale = d.friction_scale;
+    hs.mass_scale = d.mass_scale;
+    if (d.varied) hs.world.servo.zero_offset_counts = d.servo_offset_counts;
+    b.grasp = d;
     auto hand = std::make_unique<sim::SimHand>(hs);
     b.truth = std::make_unique<TwinTruth>(*hand);
     b.hand = std::move(hand);

@@ -98,6 +98,7 @@ RunReport run_experiment(const Scenario& scenario, const RunOptions& o) {
 
   Backend backend = make_backend(sc, o.backend);
   info.hal = backend.hand->name();
+  if (backend.grasp) info.grasp = to_json(*backend.grasp);
   MetricsRecorder metrics(out + "/metrics.json", info, backend.truth.get());
   if (!backend.description.empty() && o.backend.hal != "sim") say(sc.name + ": " + backend.description);
   hal::Hand& hand = *backend.hand;

@@ -233,6 +233,7 @@ void MetricsRecorder::on_path_end(const FollowResult& r) {
   j["scenario"] = info_.scenario;
   j["seed"] = info_.seed;
   j["hal"] = info_.hal;
+  j["grasp"] = info_.grasp;
   j["identification"] = identification_;
   // Table II's stepwise error in both readings; x, y, z at the top are the lag reading (the
   // design doc's fields).
@@ -266,6 +267,7 @@ void JinvRecorder::on_identified(const Identification& id) {
   j["scenario"] = info_.scenario;
   j["seed"] = info_.seed;
   j["hal"] = info_.hal;
+  j["grasp"] = info_.grasp;
   j["estimator"] = id.estimator;
   j["iterations"] = id.iterations;
   j["converged"] = id.converged;

@@ -82,6 +82,12 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
              {"light", [&](auto& m, auto& q) { s.light = r.number(m, q, 0.05, 3); }},
              {"servo_ticks_per_rev", [&](auto& m, auto& q) { s.servo_ticks_per_rev = r.number(m, q, 16, 1 << 20); }},
              {"deadband_ticks", [&](auto& m, auto& q) { s.deadband_ticks = r.integer(m, q, 0, 100); }},
+             {"vary_grasp", [&](auto& m, auto& q) { s.vary_grasp = r.boolean(m, q); }},
+             {"placement_mm", [&](auto& m, auto& q) { s.placement_mm = r.number(m, q, 0, 10); }},
+             {"yaw_deg", [&](auto& m, auto& q) { s.yaw_deg = r.number(m, q, 0, 45); }},
+             {"friction_frac", [&](auto& m, auto& q) { s.friction_frac = r.number(m, q, 0, 0.9); }},
+             {"mass_frac", [&](auto& m, auto& q) { s.mass_frac = r.number(m, q, 0, 0.9); }},
+             {"servo_offset_counts", [&](auto& m, auto& q) { s.servo_offset_counts = r.number(m, q, 0, 50); }},
          });
        }},
   });

@@ -35,6 +35,14 @@ struct Reader {
     if (v != std::floor(v)) fail(key, "expected a whole number; got " + n.Scalar());
     return static_cast<int>(v);
   }
+  bool boolean(const YAML::Node& n, const std::string& key) const {
+    if (n.IsScalar()) {
+      const std::string v = n.Scalar();
+      if (v == "true") return true;
+      if (v == "false") return false;
+    }
+    fail(key, "expected true or false; got '" + (n.IsScalar() ? n.Scalar() : std::string("a ") + (n.IsMap() ? "map" : "list")) + "'");
+  }
   std::string text(const YAML::Node& n, const std::string& key) const {
     if (!n.IsScalar()) fail(key, "expected text");
     return n.Scalar();

@@ -101,6 +101,7 @@ struct HandWorld::Impl {
   double dt = 1e-3, t = 0.0;
 
   double count() const { return 2.0 * M_PI / servo.counts_per_rev; }
+  double zero_offset(int t) const { return servo.zero_offset_counts.empty() ? 0.0 : servo.zero_offset_counts[t]; }
 
   // The model link on the other side of a contact manifold with the object, or -1 (not the
   // object's, or not a hand link). `sign` is +1 when the object is the manifold's body 0 (the
@@ -145,6 +146,11 @@ HandWorld::HandWorld(const HandModel& model, const WorldSettings& s)
   if (!(s.servo.counts_per_rev > 0) || !(s.servo.profile_velocity > 0) ||
       !(s.servo.torque_limit > 0))
     throw std::invalid_argument("servo counts_per_rev, profile_velocity and torque_limit must be > 0");
+  if (!s.servo.zero_offset_counts.empty() && s.servo.zero_offset_counts.size() != model.tendons.size())
+    throw std::invalid_argument("servo zero_offset_counts: one per tendon (" + std::to_string(model.tendons.size()) +
+                                "), got " + std::to_string(s.servo.zero_offset_counts.size()));
+  for (double o : s.servo.zero_offset_counts)
+    if (!std::isfinite(o)) throw std::invalid_argument("servo zero_offset_counts must be finite");
   m.config = std::make_unique<btDefaultCollisionConfiguration>();
   m.dispatcher = std::make_unique<btCollisionDispatcher>(m.config.get());
   m.broadphase = std::make_unique<btDbvtBroadphase>();
@@ -262,12 +268,14 @@ HandWorld::HandWorld(const HandModel& model, const WorldSettings& s)
 HandWorld::~HandWorld() = default;
 
 void HandWorld::set_servo_goal(int tendon, double goal) {
-  // The servo takes goals in whole encoder counts.
-  impl_->goal.at(tendon) = std::round(goal / impl_->count()) * impl_->count();
+  // The servo takes goals in whole encoder counts; the spool turns to where the encoder reads that.
+  impl_->goal.at(tendon) = (std::round(goal / impl_->count()) - impl_->zero_offset(tendon)) * impl_->count();
 }
-double HandWorld::servo_angle(int tendon) const { return impl_->spool.at(tendon); }
+double HandWorld::servo_angle(int tendon) const {
+  return impl_->spool.at(tendon) + impl_->zero_offset(tendon) * impl_->count();
+}
 double HandWorld::servo_present(int tendon) const {
-  return std::round(impl_->spool.at(tendon) / impl_->count()) * impl_->count();
+  return std::round(impl_->spool.at(tendon) / impl_->count() + impl_->zero_offset(tendon)) * impl_->count();
 }
 void HandWorld::set_tendon_tension(int tendon, double tension) {
   impl_->forced.at(tendon) = tension;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <stdexcept>
 
 #include "ijpf/sim/grasp.h"
 
@@ -18,12 +19,23 @@ Status SimHand::configure() {
     settings_.camera.validate();
     model_ = std::make_unique<HandModel>(load_hand_model(settings_.hand_urdf));
     object_ = std::make_unique<ObjectModel>(load_object_model(settings_.object_urdf));
+    if (!(settings_.friction_scale > 0) || !(settings_.mass_scale > 0) || !std::isfinite(settings_.friction_scale) ||
+        !std::isfinite(settings_.mass_scale) || !settings_.placement_offset.allFinite() || !std::isfinite(settings_.yaw_offset))
+      throw std::invalid_argument("sim: the grasp's variation (placement, yaw, friction and mass scales) must be finite, scales > 0");
+    // Uniform density: mass and inertia scale together.
+    object_->friction *= settings_.friction_scale;
+    object_->spinning_friction *= settings_.friction_scale;
+    object_->link.mass *= settings_.mass_scale;
+    object_->link.inertia *= settings_.mass_scale;
     world_ = std::make_unique<HandWorld>(*model_, settings_.world);
     renderer_ = std::make_unique<Renderer>(settings_.seed);
   } catch (const std::exception& e) {
     return Status::Error(Status::Code::kFailed, e.what());
   }
-  const GraspResult g = establish_grasp(*world_, *object_, default_placement(*object_), settings_.grasp);
+  Placement place = default_placement(*object_);
+  place.xy += settings_.placement_offset;
+  place.yaw += settings_.yaw_offset;
+  const GraspResult g = establish_grasp(*world_, *object_, place, settings_.grasp);
   if (!g.ok) return Status::Error(Status::Code::kFailed, object_->name + ": no grasp: " + g.failure);
   grasp_goals_ = Eigen::Map<const Eigen::VectorXd>(g.servo_goals.data(), g.servo_goals.size());
   return Status::Ok();

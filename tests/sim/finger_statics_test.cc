@@ -212,5 +212,35 @@ INSTANTIATE_TEST_SUITE_P(Objects, GraspStatics,
                            return std::string(i.param.object) + (i.param.gravity_z < 0 ? "_palm_up" : "_turned_over");
                          });
 
+
+// A servo's zero offset of k counts (the horn mounted k counts round from nominal) is the same
+// hand with that tendon's slack angle k counts later in the encoder's frame: a goal of n counts
+// puts the spool k counts short of n, so joints and tension settle as in a hand without offset
+// whose tendon goes taut k counts later. The encoder then reads the goal, in both.
+TEST(FingerStatics, AServoZeroOffsetIsASlackAngleShift) {
+  const HandModel model = load_hand_model(kUrdf);
+  const int t = 1;
+  const double k = 1.5;  // counts
+  WorldSettings with_offset = no_gravity();
+  with_offset.servo.zero_offset_counts = {0.0, k, 0.0};
+  HandModel shifted = model;
+  const double count = 2 * M_PI / with_offset.servo.counts_per_rev;
+  shifted.tendons[t].slack_angle += k * count;
+  HandWorld a(model, with_offset), b(shifted, no_gravity());
+  const double goal = std::round((model.tendons[t].slack_angle + 0.4) / count) * count;  // taut
+  for (HandWorld* w : {&a, &b}) {
+    w->set_servo_goal(t, goal);
+    w->step(20000);  // 20 s: settled (FingerStatics.SettlesAtTheTorqueBalanceOfEveryJoint)
+  }
+  EXPECT_GT(a.tendon_tension(t), 0.5);  // taut
+  EXPECT_NEAR(a.tendon_tension(t), b.tendon_tension(t), 1e-6);
+  for (const Pulley& p : model.tendons[t].pulleys) EXPECT_NEAR(a.joint_angle(p.joint), b.joint_angle(p.joint), 1e-9);
+  EXPECT_NEAR(a.servo_present(t), goal, 1e-12);
+  EXPECT_NEAR(b.servo_present(t), goal, 1e-12);
+  EXPECT_NEAR(a.servo_angle(t), goal, 1e-12);
+  EXPECT_THROW(HandWorld(model, [] { WorldSettings s; s.servo.zero_offset_counts = {1.0}; return s; }()),
+               std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace ijpf::sim

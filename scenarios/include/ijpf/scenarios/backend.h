@@ -6,9 +6,11 @@
 
 #include <Eigen/Geometry>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "ijpf/hal/hand.h"
 #include "ijpf/scenarios/hardware.h"
@@ -32,11 +34,25 @@ class GroundTruth {
   virtual cv::Mat outside_view() = 0;                  // BGR, the camera's size
 };
 
+// What the seed drew for one trial's grasp on the twin, within the scenario's realism.* ranges
+// (all zero, scales 1, where switched off): eight uniform draws from the seed's "grasp" stream,
+// always all eight in the same order, so switching one range off leaves the others' draws alone.
+struct GraspDraw {
+  bool varied = false;
+  Eigen::Vector2d placement = Eigen::Vector2d::Zero();  // m, palm plane
+  double yaw = 0.0;                                     // rad
+  double friction_scale = 1.0, mass_scale = 1.0;
+  std::vector<double> servo_offset_counts = std::vector<double>(3, 0.0);  // thumb, right, left
+};
+GraspDraw draw_grasp(const Scenario& scenario);
+nlohmann::json to_json(const GraspDraw& draw);  // mm and degrees, as metrics.json records it
+
 struct Backend {
   std::unique_ptr<hal::Hand> hand;      // made, not configured
   sim::ObjectModel object;              // the scenario's object: its tag and POM offset
   std::unique_ptr<GroundTruth> truth;   // the twin's; null on hardware
   std::string description;              // for progress: what it is and where
+  std::optional<GraspDraw> grasp;       // the twin's trial; empty on hardware
 };
 
 // Throws ScenarioError (or std::invalid_argument for a bad hardware file) naming the file.

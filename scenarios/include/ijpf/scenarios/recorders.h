@@ -95,6 +95,7 @@ struct RunInfo {
   std::string hal;
   int particles = 0;            // 0 for an estimator without particles
   double waypoint_spacing_mm = 0;
+  nlohmann::json grasp;         // what the seed drew for the twin's grasp (to_json(GraspDraw)); null on hardware
 };
 
 // metrics.json (the design doc's schema, docs/scenarios.md): identification, the stepwise,

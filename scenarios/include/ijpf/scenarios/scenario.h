@@ -74,6 +74,14 @@ struct Scenario {
   double light = 1.0;
   double servo_ticks_per_rev = 4096;
   int deadband_ticks = 0;
+  // The seed draws the grasp too (realism.vary_grasp), uniformly within these: a trial on a real
+  // hand never starts from the same grasp twice. Each range 0, or vary_grasp false: not varied.
+  bool vary_grasp = true;
+  double placement_mm = 1.5;        // the object's placement between the fingers, +- along x and y of the palm
+  double yaw_deg = 5.0;             // its yaw about the palm normal, +-
+  double friction_frac = 0.10;      // pad friction, x (1 +- this)
+  double mass_frac = 0.10;          // object mass, x (1 +- this)
+  double servo_offset_counts = 2.0; // each finger servo's zero offset, +- encoder counts
 };
 
 // Reads and validates; `sets` are "key=value" overrides (key with dots: filter.particles),

@@ -21,6 +21,11 @@ struct ServoSettings {
   // N m. openhand_node's max_torque 0.4 -> 0.4 x 648 units x 2.69 mA = 0.70 A of 2.3 A stall
   // current at 4.1 N m: about 1.25 N m [EST].
   double torque_limit = 1.25;
+  // Each servo's zero offset (encoder counts, per tendon; empty: none): where the encoder's
+  // count 0 sits relative to the spool angle the tendon data are given at. A horn is never
+  // mounted at exactly the same angle twice, so the tendon's slack angle and the quantization's
+  // phase differ a little from hand to hand. Goals and readings are in the encoder's frame.
+  std::vector<double> zero_offset_counts;
 };
 
 struct WorldSettings {
@@ -48,7 +53,7 @@ class HandWorld {
   // tendon to its servo.
   void set_servo_goal(int tendon, double goal);
   void set_tendon_tension(int tendon, double tension);
-  double servo_angle(int tendon) const;    // rad, the shaft (continuous)
+  double servo_angle(int tendon) const;    // rad, the shaft (continuous), in the encoder's frame
   double servo_present(int tendon) const;  // rad, as the encoder reports it (whole counts)
 
   void step(int steps = 1);

@@ -25,6 +25,13 @@ struct SimHandSettings {
   double control_period = 0.12;   // s of simulated time per write()
   double goal_range = 0.6;        // rad: goals are clamped to the grasp's goals +- this
   int deadband_ticks = 0;         // a goal within this many counts of the present position is not moved to
+  // This trial's grasp, as a person handing the object over and the object's own variation make
+  // it differ from trial to trial (drawn per seed by the scenario; these defaults: the object's
+  // own placement, friction and mass). Servo zero offsets: world.servo.zero_offset_counts.
+  Eigen::Vector2d placement_offset = Eigen::Vector2d::Zero();  // m, in the palm plane
+  double yaw_offset = 0.0;        // rad about the palm normal
+  double friction_scale = 1.0;    // of the object's friction against the pads (and torsional friction)
+  double mass_scale = 1.0;        // of the object's mass and inertia
 };
 
 class SimHand : public hal::Hand {
@@ -46,7 +53,9 @@ class SimHand : public hal::Hand {
   // frame, and the world itself.
   Eigen::Isometry3d true_pom_in_camera() const;
   const HandWorld& world() const;
-  const ObjectModel& object() const;
+  const ObjectModel& object() const;  // as simulated: with this trial's friction and mass
+  // The servo goals the grasp closed to (rad, encoder frame), after configure().
+  const Eigen::VectorXd& grasp_goals() const { return grasp_goals_; }
   // An outside view of the hand for videos.
   cv::Mat render_outside();
 

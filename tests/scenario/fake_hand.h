@@ -1,0 +1,100 @@
+// A scripted hand for the stages' unit tests (no Bullet, no rendering): a linear hand-object
+// system chi = chi0 + J (u - u0) with a known J, whose POM a scripted tracker reports, with
+// tag losses and a slip when the script says. Every goal is reached within the control period.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <set>
+
+#include "ijpf/hal/hand.h"
+#include "ijpf/hal/tracker.h"
+
+namespace ijpf::testing {
+
+class FakeHand : public hal::Hand {
+ public:
+  FakeHand() {
+    J << 0.016, -0.004, 0.002,  // m per rad; rows x, y, z of the camera frame
+        0.003, 0.012, -0.005,   // columns thumb, right, left
+        -0.002, 0.004, 0.010;
+    camera_.width = 64, camera_.height = 48, camera_.fx = camera_.fy = 50, camera_.cx = 31.5, camera_.cy = 23.5;
+  }
+
+  // The system.
+  Eigen::Matrix3d J;
+  Eigen::Vector3d u0 = Eigen::Vector3d(0.4, 0.38, 0.38);       // servo rad at the grasp
+  Eigen::Vector3d chi0 = Eigen::Vector3d(0.001, -0.002, 0.08);  // m, the POM there
+  Eigen::Vector3d slip = Eigen::Vector3d::Zero();  // added to the POM from read `slip_at_read` on
+  int slip_at_read = -1;
+  // The script: reads (0-based) on which the tracker does not find the tag.
+  std::set<int> lost_reads;
+  std::function<bool(int)> lost_if;  // or a rule
+
+  // What happened.
+  std::vector<Eigen::Vector3d> writes;  // every goal written
+  std::vector<int> writes_before_read;  // how many writes came before each read
+  int reads = 0;
+
+  Eigen::Vector3d u = u0;
+  Eigen::Vector3d pom() const { return chi0 + J * (u - u0) + (slip_at_read >= 0 && reads > slip_at_read ? slip : Eigen::Vector3d::Zero()); }
+  bool tag_visible() const { return !lost_reads.count(reads - 1) && !(lost_if && lost_if(reads - 1)); }
+
+  std::string name() const override { return "fake"; }
+  int actuators() const override { return 3; }
+  const hal::CameraIntrinsics& camera() const override { return camera_; }
+  hal::Status configure() override { return {}; }
+  hal::Status activate() override {
+    active_ = true;
+    return {};
+  }
+  hal::Status deactivate() override {
+    active_ = false;
+    return {};
+  }
+  hal::Status read(hal::HandReading* r, hal::CameraFrame* frame) override {
+    writes_before_read.push_back(static_cast<int>(writes.size()));
+    ++reads;
+    r->positions = u;
+    r->efforts = Eigen::Vector3d::Constant(0.5);
+    r->stamp = 0.1 * reads;
+    if (frame) {
+      frame->image = cv::Mat(camera_.height, camera_.width, CV_8UC3, cv::Scalar(0, 0, 0));
+      frame->stamp = r->stamp;
+    }
+    return {};
+  }
+  hal::Status write(const Eigen::VectorXd& goals) override {
+    if (!active_) return hal::Status::Error(hal::Status::Code::kNotActive, "fake: write while not active");
+    writes.push_back(goals);
+    u = goals;
+    return {};
+  }
+
+ private:
+  hal::CameraIntrinsics camera_;
+  bool active_ = false;
+};
+
+// Reports the fake hand's POM, or the tag lost where the script says.
+class FakeTracker : public hal::PomTracker {
+ public:
+  explicit FakeTracker(const FakeHand& hand) : hand_(hand) {}
+  hal::TrackResult track(const cv::Mat&) const override {
+    hal::TrackResult r;
+    if (!hand_.tag_visible()) {
+      r.status = hal::TrackStatus::kLost;
+      r.reason = "scripted loss";
+      return r;
+    }
+    r.status = hal::TrackStatus::kOk;
+    r.X_CP.translation() = hand_.pom();
+    r.X_CT = r.X_CP;
+    return r;
+  }
+
+ private:
+  const FakeHand& hand_;
+};
+
+}  // namespace ijpf::testing

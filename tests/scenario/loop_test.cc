@@ -1,0 +1,266 @@
+// The experiment loop's stages against a scripted hand (tests/scenario/fake_hand.h; no Bullet,
+// no rendering): exploration draws and their bounds, settling, held-out moves, tag loss during
+// identification and during the path, the abort on a slipped object, and the recorders'
+// outputs. The hand is linear with a known J, so what the stages should do is known.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <Eigen/LU>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "fake_hand.h"
+#include "ijpf/filter/linear_posterior.h"
+#include "ijpf/filter/rng.h"
+#include "ijpf/scenarios/loop.h"
+#include "ijpf/scenarios/recorders.h"
+
+namespace ijpf::scenarios {
+namespace {
+
+using testing::FakeHand;
+using testing::FakeTracker;
+
+// A broad prior around nothing in particular: every entry N(0, 3 x the largest true entry).
+filter::Prior broad_prior(const Eigen::Matrix3d& jinv) {
+  filter::Prior p;
+  p.mean = Eigen::MatrixXd::Zero(3, 3);
+  p.std = Eigen::MatrixXd::Constant(3, 3, 3 * jinv.cwiseAbs().maxCoeff());
+  p.actuators = {"thumb", "right", "left"};
+  return p;
+}
+
+struct Rig {
+  FakeHand hand;
+  FakeTracker tracker{hand};
+  HandLoop loop{hand, tracker};
+  filter::LinearPosterior est;
+  filter::Rng rng{5, 1};
+  Rig() : est(broad_prior(Eigen::Matrix3d(FakeHand().J.inverse())), 0.003) { hand.activate(); }
+};
+
+// Records what the stages tell.
+struct Log : Observer {
+  std::vector<ExploreRecord> moves;
+  std::vector<int> steps_applied, steps_waiting;
+  int samples = 0, identified = 0, path_ends = 0;
+  void on_sample(const Sample&) override { ++samples; }
+  void on_explore(const ExploreRecord& r) override { moves.push_back(r); }
+  void on_identified(const Identification&) override { ++identified; }
+  void on_step(const StepRecord& r) override {
+    if (r.applied) steps_applied.push_back(r.step);
+    if (r.follow->status == control::FollowStatus::kWaiting) steps_waiting.push_back(r.step);
+  }
+  void on_path_end(const FollowResult&) override { ++path_ends; }
+};
+
+TEST(Identify, ExplorationStaysInBoundsSettlesAndIdentifiesTheHand) {
+  Rig rig;
+  Log log;
+  rig.loop.add_observer(&log);
+  IdentifySettings s;
+  s.explore_rad = 0.03;
+  s.min_move_ratio = 1.4;
+  s.settle_periods = 2;
+  s.held_out = 3;
+  const Identification id = identify(rig.loop, rig.est, rig.rng, s);
+  ASSERT_TRUE(id.outcome.ok()) << id.outcome.message;
+  EXPECT_TRUE(id.converged);
+  EXPECT_EQ(log.identified, 1);
+  EXPECT_TRUE(id.home.isApprox(rig.hand.u0));
+  // Every goal within +-explore_rad of where identification began; each move at least
+  // min_move_ratio * explore_rad long (from the goals before it).
+  Eigen::Vector3d previous = rig.hand.u0;
+  for (const ExploreRecord& m : log.moves) {
+    EXPECT_LE((m.goals - rig.hand.u0).cwiseAbs().maxCoeff(), s.explore_rad) << "move " << m.index;
+    EXPECT_GE((m.goals - previous).norm(), s.min_move_ratio * s.explore_rad) << "move " << m.index;
+    previous = m.goals;
+  }
+  // MOVEHAND then settling: settle_periods + 1 writes of the same goal before each sample.
+  ASSERT_EQ(rig.hand.writes_before_read.size(), log.moves.size() + 1);
+  for (std::size_t k = 1; k < rig.hand.writes_before_read.size(); ++k)
+    EXPECT_EQ(rig.hand.writes_before_read[k] - rig.hand.writes_before_read[k - 1], s.settle_periods + 1);
+  // The moves given to the estimator and those held out: the estimator saw only the first.
+  EXPECT_EQ(static_cast<int>(id.used.size()), id.iterations);
+  ASSERT_EQ(id.held.size(), 3u);
+  EXPECT_EQ(log.moves.size(), id.used.size() + id.held.size());
+  for (std::size_t k = 0; k < log.moves.size(); ++k) EXPECT_EQ(log.moves[k].held_out, k >= id.used.size());
+  // The moves are the encoders' moves and the POM's changes: u = J^-1 chi exactly, so the estimate
+  // is J^-1 and predicts the held-out moves.
+  for (const filter::Move& m : id.used) EXPECT_TRUE((rig.hand.J * m.u).isApprox(m.chi_delta, 1e-12));
+  const Eigen::Matrix3d jinv = rig.hand.J.inverse();
+  EXPECT_LT((id.jinv - jinv).norm() / jinv.norm(), 0.02);
+  EXPECT_LT(id.held_out_error, 0.02);
+}
+
+TEST(Identify, MovesWithTheTagLostAreDrawnAgainAndTooManyStopIt) {
+  Rig rig;
+  Log log;
+  rig.loop.add_observer(&log);
+  // Lost on the third sample (read 2): the move ending there (move 2) and the one starting from it
+  // (move 3) have no POM change and are drawn again.
+  rig.hand.lost_reads = {2};
+  IdentifySettings s;
+  s.held_out = 0;
+  const Identification id = identify(rig.loop, rig.est, rig.rng, s);
+  ASSERT_TRUE(id.outcome.ok()) << id.outcome.message;
+  EXPECT_EQ(id.lost_moves, 2);
+  ASSERT_GE(log.moves.size(), 3u);
+  EXPECT_TRUE(log.moves[0].move.has_value());
+  EXPECT_FALSE(log.moves[1].move.has_value());
+  EXPECT_FALSE(log.moves[2].move.has_value());
+  EXPECT_TRUE(id.converged);
+  EXPECT_EQ(static_cast<int>(log.moves.size()), id.iterations + 2);
+
+  // The tag never comes back after the first sample: more than max_lost_moves lost moves.
+  Rig lost;
+  lost.hand.lost_if = [](int read) { return read >= 1; };
+  s.max_lost_moves = 5;
+  const Identification none = identify(lost.loop, lost.est, lost.rng, s);
+  EXPECT_EQ(none.outcome.status, StageStatus::kTagLost);
+  EXPECT_NE(none.outcome.message.find("lost on more than 5 moves"), std::string::npos) << none.outcome.message;
+  EXPECT_EQ(none.lost_moves, 6);
+  EXPECT_EQ(none.iterations, 0);
+}
+
+// A square of 2 mm sides, its corners the defining points, waypoints every 0.5 mm.
+Shape square() {
+  Shape shape;
+  const double mm = 1e-3;
+  shape.waypoints = control::resample({{0, 0, 0}, {2 * mm, 0, 0}, {2 * mm, 2 * mm, 0}, {0, 2 * mm, 0}, {0, 0, 0}},
+                                      0.5 * mm, &shape.defining);
+  return shape;
+}
+
+FollowSettings follow_settings_for_tests() {
+  FollowSettings s;
+  s.follower.tolerance = 0.3e-3;
+  s.follower.max_actuator_step = 1.0;  // no step limit: each step lands on its goal
+  s.follower.max_lost_steps = 4;
+  s.spacing = 0.5e-3;
+  s.centre = true;
+  return s;
+}
+
+TEST(Follow, TheExactInverseDrawsTheSquareAndAShortTagLossIsWaitedOut) {
+  Rig rig;
+  Log log;
+  rig.loop.add_observer(&log);
+  rig.hand.lost_if = [](int read) { return read >= 6 && read < 9; };  // three samples mid-path
+  const Shape shape = square();
+  const FollowResult r = follow(rig.loop, rig.hand.J.inverse(), shape, rig.hand.u0, follow_settings_for_tests());
+  ASSERT_TRUE(r.outcome.ok()) << r.outcome.message;
+  EXPECT_TRUE(r.stopped.empty());
+  ASSERT_EQ(r.results.size(), shape.waypoints.size());
+  for (const auto& w : r.results) EXPECT_TRUE(w.reached) << w.index;
+  EXPECT_EQ(log.steps_waiting.size(), 3u);
+  EXPECT_EQ(log.path_ends, 1);
+  // The POM ends at the square's last corner: the start (the square centred on it) plus the
+  // offset of its first point from its centre.
+  const Eigen::Vector3d start = rig.hand.chi0, centre(1e-3, 1e-3, 0);
+  EXPECT_LT((rig.hand.pom() - (start - centre)).norm(), 0.3e-3);
+  // Goals stayed within range of home.
+  for (const auto& w : rig.hand.writes) EXPECT_LE((w - rig.hand.u0).cwiseAbs().maxCoeff(), 0.6 + 1e-12);
+}
+
+TEST(Follow, ATagLostForTooLongStopsThePath) {
+  Rig rig;
+  rig.hand.lost_if = [](int read) { return read >= 5; };
+  const FollowResult r = follow(rig.loop, rig.hand.J.inverse(), square(), rig.hand.u0, follow_settings_for_tests());
+  EXPECT_EQ(r.outcome.status, StageStatus::kTagLost);
+  EXPECT_NE(r.stopped.find("the tag stayed lost for 4 steps (scripted loss)"), std::string::npos) << r.stopped;
+  // No goal changed while the tag was lost.
+  const int before_loss = rig.hand.writes_before_read[5];
+  for (std::size_t k = before_loss; k < rig.hand.writes.size(); ++k) EXPECT_EQ(rig.hand.writes[k], rig.hand.writes[before_loss - 1]);
+}
+
+TEST(Follow, AnObjectThatSlipsAbortsThePath) {
+  Rig rig;
+  rig.hand.slip = Eigen::Vector3d(0, 0, 0.006);  // 6 mm toward the palm, past the 5 mm abort distance
+  rig.hand.slip_at_read = 6;
+  const FollowResult r = follow(rig.loop, rig.hand.J.inverse(), square(), rig.hand.u0, follow_settings_for_tests());
+  EXPECT_EQ(r.outcome.status, StageStatus::kSlipped);
+  EXPECT_NE(r.stopped.find("mm from the goal path: the object slipped or fell"), std::string::npos) << r.stopped;
+  EXPECT_EQ(r.steps, 6);  // steps 0 to 5 applied; step 6 saw the slip (sample 6)
+  EXPECT_LT(r.results.size(), square().waypoints.size());
+}
+
+TEST(Follow, TheTagOutOfViewAtTheStartIsAnOutcome) {
+  Rig rig;
+  rig.hand.lost_reads = {0};
+  const FollowResult r = follow(rig.loop, rig.hand.J.inverse(), square(), rig.hand.u0, follow_settings_for_tests());
+  EXPECT_EQ(r.outcome.status, StageStatus::kTagLost);
+  EXPECT_NE(r.outcome.message.find("not in view at the start"), std::string::npos);
+}
+
+// The recorders after identification and the square with the exact inverse: every file there,
+// path.csv one line per step, metrics.json's figures as the linear hand makes them (each step
+// lands on its goal: the step-result reading is 0, the lag reading at least the tolerance).
+TEST(Recorders, WriteEveryOutputOfARun) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(::testing::TempDir()) / ("ijpf_recorders_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  Rig rig;
+  RunInfo info;
+  info.scenario = "square";
+  info.seed = 5;
+  info.hal = rig.hand.name();
+  info.waypoint_spacing_mm = 0.5;
+  MetricsRecorder metrics((dir / "metrics.json").string(), info, nullptr);
+  PathCsvRecorder csv((dir / "path.csv").string(), nullptr);
+  PathPlotRecorder plot((dir / "path.png").string(), "square");
+  JinvRecorder jinv((dir / "jinv.json").string(), info, {"thumb", "right", "left"});
+  Log log;
+  for (Observer* o : std::vector<Observer*>{&metrics, &csv, &plot, &jinv, &log}) rig.loop.add_observer(o);
+  const Identification id = identify(rig.loop, rig.est, rig.rng, IdentifySettings{});
+  ASSERT_TRUE(id.outcome.ok());
+  const Shape shape = square();
+  const FollowResult r = follow(rig.loop, rig.hand.J.inverse(), shape, id.home, follow_settings_for_tests());
+  ASSERT_TRUE(r.outcome.ok());
+
+  std::ifstream in((dir / "metrics.json").string());
+  ASSERT_TRUE(in);
+  const nlohmann::json m = nlohmann::json::parse(in);
+  EXPECT_EQ(m["scenario"], "square");
+  EXPECT_EQ(m["hal"], "fake");
+  EXPECT_EQ(m["identification"]["iterations"], id.iterations);
+  EXPECT_EQ(m["identification"]["held_out_moves"], 3);
+  EXPECT_EQ(m["waypoints_reached"], static_cast<int>(shape.waypoints.size()));
+  EXPECT_EQ(m["waypoints_total"], static_cast<int>(shape.waypoints.size()));
+  EXPECT_EQ(m["waypoints_reached_xy_only"], 0);
+  EXPECT_EQ(m["control_steps"], r.steps);
+  EXPECT_EQ(m["waypoint_error_mm"]["count"], 5);  // the square's corners, its start twice
+  EXPECT_EQ(m["resampled_waypoint_error_mm"]["count"], static_cast<int>(shape.waypoints.size()));
+  EXPECT_EQ(m["tracking"]["frames"], log.samples);
+  EXPECT_EQ(m["tracking"]["lost_frames"], 0);
+  for (const char* axis : {"x", "y", "z"}) EXPECT_NEAR(m["stepwise_error_mm"]["step_result"][axis]["mean"].get<double>(), 0.0, 1e-3);
+  const auto& lag = m["stepwise_error_mm"]["lag"];
+  EXPECT_GE(lag["x"]["mean"].get<double>() + lag["y"]["mean"].get<double>() + lag["z"]["mean"].get<double>(), 0.3);
+  // On the square's sides the POM is on the goal path; the largest path error is the first step
+  // on the shape, taken from the approach's last waypoint: the approach runs from the centre to
+  // the corner (sqrt 2 mm, in three 0.47 mm pieces), its last waypoint 0.47 mm from the corner
+  // along the diagonal, 0.47 / sqrt 2 = 1/3 mm from either side.
+  EXPECT_NEAR(m["path_error_mm"]["max"].get<double>(), 1.0 / 3, 1e-3);
+
+  // path.csv: the header and one line per control step the loop recorded.
+  std::ifstream c((dir / "path.csv").string());
+  std::string line;
+  std::getline(c, line);
+  EXPECT_EQ(line + "\n", PathCsvRecorder::header());
+  int lines = 0;
+  while (std::getline(c, line)) ++lines;
+  EXPECT_EQ(lines, r.steps + 1);  // every step and the last, which finds the path done
+  const cv::Mat png = cv::imread((dir / "path.png").string());
+  EXPECT_EQ(png.cols, 640);
+  std::ifstream j((dir / "jinv.json").string());
+  ASSERT_TRUE(j);
+  EXPECT_EQ(nlohmann::json::parse(j)["jinv"].size(), 3u);
+  // Nothing half-written left behind.
+  for (const auto& e : fs::directory_iterator(dir)) EXPECT_NE(e.path().filename().string()[0], '.') << e.path();
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace ijpf::scenarios
