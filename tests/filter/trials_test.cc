@@ -1,5 +1,5 @@
 // Statistical acceptance of the estimators (issue 2): 100 seeded synthetic hand-object systems
-// each, cycling over position-only and position-and-rotation inverse Jacobians, well (condition
+// each (from seed 2, not the tuning seed 1), cycling over position-only and position-and-rotation inverse Jacobians, well (condition
 // 3) and badly (condition 30) conditioned, with tracker noise that gives the truth itself a 3%
 // prediction error. Errors are relative RMS errors of predicted actuator moves on 50 held-out
 // moves. Label `trials`: a few tens of seconds.
@@ -11,11 +11,21 @@ namespace ijpf::filter {
 namespace {
 
 constexpr int kTrials = 100;
+// The acceptance runs on systems drawn from seed 2: the settings (epsilon, sigma, the thresholds)
+// were chosen on seed 1's systems (`ijpf bench identify`, seed 1: the tuning table in
+// BENCHMARKS.md), so seed 1 would test them on the data they were fitted to.
+constexpr std::uint64_t kAcceptanceSeed = 2;
+
+TrialSettings acceptance() {
+  TrialSettings t;
+  t.seed = kAcceptanceSeed;
+  return t;
+}
 
 // Narrow prior (the truth perturbed by 20% of each entry): the particle filter converges within
 // 8 moves and then predicts held-out moves within 10%, in at least 95 of 100 trials.
 TEST(Trials, NarrowPriorParticleFilterConvergesAndPredicts) {
-  TrialSettings t;
+  TrialSettings t = acceptance();
   t.prior = TrialSettings::PriorKind::kNarrow;
   t.moves = 8;
   t.stop_when_converged = true;
@@ -37,7 +47,7 @@ TEST(Trials, NarrowPriorParticleFilterConvergesAndPredicts) {
 // Broad prior (std several times the mean): the exact posterior predicts within 20% after 5
 // moves in at least 90 trials; the particle filter within 30% after 8 moves in at least 80.
 TEST(Trials, BroadPriorExactPosteriorAfterFiveMoves) {
-  TrialSettings t;
+  TrialSettings t = acceptance();
   t.prior = TrialSettings::PriorKind::kBroad;
   t.moves = 5;
   int good = 0;
@@ -48,7 +58,7 @@ TEST(Trials, BroadPriorExactPosteriorAfterFiveMoves) {
 }
 
 TEST(Trials, BroadPriorParticleFilterAfterEightMoves) {
-  TrialSettings t;
+  TrialSettings t = acceptance();
   t.prior = TrialSettings::PriorKind::kBroad;
   t.moves = 8;
   int good = 0;
@@ -62,7 +72,7 @@ TEST(Trials, BroadPriorParticleFilterAfterEightMoves) {
 // error is under half that of the prior mean it started from. (On the broad prior it collapses:
 // see ParticleFilter.LatestMoveWeightingCollapsesOnABroadPrior and BENCHMARKS.md.)
 TEST(Trials, NarrowPriorAlgorithmOneAsWrittenLearns) {
-  TrialSettings t;
+  TrialSettings t = acceptance();
   t.prior = TrialSettings::PriorKind::kNarrow;
   t.moves = 8;
   std::vector<double> before, after;

@@ -1,14 +1,17 @@
 // The prior from the kinematic model (issue 5): symmetric where the hand is, independent of the
-// thread count, and, against the twin, the measured inverse Jacobian of every object's grasp lies
-// within the prior's +-2 std for at least 90% of its entries.
+// thread count, current with the URDF, and, against the twin, the model behind it moves the POM
+// as the twin does at every object's grasp, a check that a wrong J^+ and a wrong prior fail.
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 
 #include "ijpf/sim/grasp.h"
 #include "ijpf/sim/kinematic_prior.h"
 #include "ijpf/sim/twin_jacobian.h"
+#include "ijpf/sim/renderer.h"
+
 
 namespace ijpf::sim {
 namespace {
@@ -55,33 +58,81 @@ TEST(KinematicPrior, SameBitsWithOneOrTwoThreads) {
                std::invalid_argument);
 }
 
-// Issue 5, acceptance 4 (the figure for all 8 objects and both mountings is in BENCHMARKS.md).
-TEST(KinematicPrior, HoldsTheTwinsInverseJacobians) {
+// How one Jacobian's columns (one per actuator) agree with another's: the largest angle between
+// corresponding columns and the range of their length ratios.
+struct Agreement {
+  double worst_angle = 0;  // rad
+  double min_ratio = 1e9, max_ratio = 0;
+};
+Agreement agreement(const Eigen::Matrix3d& J, const Eigen::Matrix3d& reference) {
+  Agreement a;
+  for (int c = 0; c < 3; ++c) {
+    const double n = J.col(c).norm(), r = reference.col(c).norm();
+    const double cos = n > 0 && r > 0 ? J.col(c).dot(reference.col(c)) / (n * r) : -1.0;
+    a.worst_angle = std::max(a.worst_angle, std::acos(std::clamp(cos, -1.0, 1.0)));
+    a.min_ratio = std::min(a.min_ratio, r > 0 ? n / r : 0.0);
+    a.max_ratio = std::max(a.max_ratio, r > 0 ? n / r : 0.0);
+  }
+  return a;
+}
+// The check: each actuator moves the twin's POM within 15 degrees of the direction the kinematic
+// model says, by 0.5 to 1.1 times as far. About as far or less: the model holds the object
+// rigidly at the pad centres with inextensible tendons, the twin's tendons stretch and its springs
+// and contacts give (the 10% over: the twin's +-0.02 rad central differences against the model's
+// derivative; the brush measured 1.01). On the eight grasps: 5 to 12 degrees, 0.55 to 1.01.
+bool holds(const Agreement& a) { return a.worst_angle < 15 * M_PI / 180 && a.min_ratio >= 0.5 && a.max_ratio <= 1.1; }
+
+// The twin at its grasp and the kinematic model behind the prior at the same joint angles and
+// POM: the Jacobian the prior's samples are made of, where the twin is.
+struct TwinAndModel {
+  Eigen::Matrix3d twin, model;  // POM m per actuator rad (position rows), camera axes
+};
+TwinAndModel at_the_twins_grasp(const HandModel& hand, const HandModel& model_hand, const std::string& object_name) {
+  const ObjectModel object = load_object_model(IJPF_SOURCE_DIR "/urdf/objects/" + object_name + ".urdf");
+  HandWorld world(hand, WorldSettings{});
+  GraspSettings grip;
+  grip.holding_tension = 50;  // the shipped scenarios' grasp.holding_tension_n
+  const GraspResult g = establish_grasp(world, object, default_placement(object), grip);
+  EXPECT_TRUE(g.ok) << object_name << ": " << g.failure;
+  std::vector<double> q(hand.joints.size(), 0.0);
+  for (const Tendon& t : hand.tendons)
+    for (const Pulley& p : t.pulleys) q[p.joint] = world.joint_angle(p.joint);
+  const Eigen::Vector3d pom_C = (palm_camera_pose(world).inverse() * world.pom_pose()).translation();
+  Eigen::MatrixXd Jm;
+  EXPECT_TRUE(kinematic_jacobian(model_hand, q, pom_C, &Jm));
+  const TwinJacobian tj = measure_twin_jacobian(world, g.servo_goals, 0.02, 0.15);
+  // The twin measures in the palm frame; the camera's axes are the palm's (model_o.urdf).
+  return {tj.J.topRows(3), Jm.topRows(3)};
+}
+
+// The prior (section III-C) is the kinematic model's inverse Jacobians over every grasp it can
+// make; here the model is checked where the twin's eight grasps are, column by column (the
+// committed prior is that model's: TheCommittedPriorIsCurrent). The check can fail, and does:
+// for a wrong J^+ (zero, or the twin's with the right and left fingers swapped) and for a wrong
+// prior (one made from a hand description whose right and left tendons are wired to each other's
+// servo). The old check (90% of J^+ entries within +-2 std of the prior) passed J^+ = 0 too.
+TEST(KinematicPrior, TheModelBehindThePriorMovesThePomAsTheTwinDoes) {
   const HandModel hand = load_hand_model(kUrdf);
-  PriorSettings s;
-  s.samples = 100000;
-  const filter::Prior prior = make_kinematic_prior(hand, s);
-  int inside = 0, total = 0;
+  HandModel swapped = hand;  // the prior of a hand with two tendons on each other's servo
+  std::swap(swapped.tendons[1], swapped.tendons[2]);
+  ASSERT_EQ(hand.tendons[1].name, "right");
+  Eigen::Matrix3d swap_columns = Eigen::Matrix3d::Identity();
+  swap_columns.col(1).swap(swap_columns.col(2));
   for (const char* name : {"yellow_cylinder", "blue_oval", "red_hexagon", "white_cuboid",
                            "blue_prism", "yellow_pear", "brush", "green_cube"}) {
-    const ObjectModel object = load_object_model(IJPF_SOURCE_DIR "/urdf/objects/" + std::string(name) + ".urdf");
-    HandWorld world(hand, WorldSettings{});
-    GraspSettings grip;
-    grip.holding_tension = 50;  // the shipped scenarios' grasp.holding_tension_n
-    const GraspResult g = establish_grasp(world, object, default_placement(object), grip);
-    ASSERT_TRUE(g.ok) << name << ": " << g.failure;
-    const TwinJacobian tj = measure_twin_jacobian(world, g.servo_goals, 0.02, 0.15);
-    // The twin measures in the palm frame; the camera's axes are the palm's (model_o.urdf).
-    const Eigen::Matrix3d jinv = tj.J.topRows(3).inverse();
-    int here = 0;
-    for (int a = 0; a < 3; ++a)
-      for (int j = 0; j < 3; ++j)
-        here += std::abs(jinv(a, j) - prior.mean(a, j)) <= 2 * prior.std(a, j);
-    std::printf("%s: %d of 9 entries within +-2 std\n", name, here);
-    inside += here;
-    total += 9;
+    SCOPED_TRACE(name);
+    const TwinAndModel m = at_the_twins_grasp(hand, hand, name);
+    const Agreement a = agreement(m.twin, m.model);
+    std::printf("%s: worst column angle %.1f deg, twin / model length %.2f to %.2f\n", name, a.worst_angle * 180 / M_PI,
+                a.min_ratio, a.max_ratio);
+    EXPECT_TRUE(holds(a));
+    // A wrong J^+ fails: zero (no move at all), or the fingers swapped.
+    EXPECT_FALSE(holds(agreement(Eigen::Matrix3d::Zero(), m.model)));
+    EXPECT_FALSE(holds(agreement(m.twin * swap_columns, m.model)));
+    // A wrong prior fails: the model of the miswired hand, at the same grasp.
+    const TwinAndModel w = at_the_twins_grasp(hand, swapped, name);
+    EXPECT_FALSE(holds(agreement(w.twin, w.model)));
   }
-  EXPECT_GE(inside, 0.9 * total);
 }
 
 // data/model_o_prior.json is committed (1 KB, what scenarios name); it must be what `ijpf prior`
