@@ -23,5 +23,7 @@ void add_bench_camera(CLI::App& bench, Run* run);
 void add_servo(CLI::App& app, Run* run);
 // `ijpf bench dynamixel`, under the bench subcommand.
 void add_bench_dynamixel(CLI::App& bench, Run* run);
+// `ijpf bench table2`: Table II over held-out seeds, both settings.
+void add_bench_table2(CLI::App& bench, Run* run);
 
 }  // namespace ijpf::cli

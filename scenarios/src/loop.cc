@@ -51,8 +51,9 @@ Identification identify(HandLoop& loop, filter::Estimator& est, filter::Rng& rng
   id.home = goals;  // exploration stays within +-explore_rad of here
   const int actuators = static_cast<int>(goals.size());
   int made = 0;
-  // One exploratory move; the outcome of the hand, the move when the tag was seen before and after.
-  auto explore = [&](std::optional<filter::Move>* move) -> Outcome {
+  // One exploratory move: the outcome of the hand, and in `rec` the goals and the move (when the
+  // tag was seen before and after it).
+  auto explore = [&](ExploreRecord* rec, bool held_out) -> Outcome {
     const Eigen::VectorXd before = loop.now().reading.positions;
     const std::optional<Eigen::Vector3d> p0 = loop.now().pom;
     // Each actuator to a random goal within +-explore_rad of where identification began: moves
@@ -69,8 +70,9 @@ Identification identify(HandLoop& loop, filter::Estimator& est, filter::Rng& rng
     for (int k = 0; k <= s.settle_periods; ++k)
       if (Outcome o = loop.write(goals); !o.ok()) return o;
     if (Outcome o = loop.sense(); !o.ok()) return o;
-    ++made;
-    move->reset();
+    rec->index = ++made;
+    rec->held_out = held_out;
+    rec->goals = goals;
     const Sample& now = loop.now();
     if (!p0 || !now.pom) return {};
     filter::Move m;
@@ -80,17 +82,13 @@ Identification identify(HandLoop& loop, filter::Estimator& est, filter::Rng& rng
       m.chi_delta.conservativeResize(6);
       m.chi_delta.tail(3).setZero();
     }
-    *move = m;
+    rec->move = m;
     return {};
   };
   while (est.iterations() < s.max_iterations && !est.converged()) {
-    std::optional<filter::Move> m;
-    if (Outcome o = explore(&m); !o.ok()) return finish(o);
     ExploreRecord rec;
-    rec.index = made;
-    rec.goals = goals;
-    rec.move = m;
-    if (!m) {
+    if (Outcome o = explore(&rec, false); !o.ok()) return finish(o);
+    if (!rec.move) {
       loop.notify([&](Observer& ob) { ob.on_explore(rec); });
       if (++id.lost_moves > s.max_lost_moves)
         return finish({StageStatus::kTagLost, "identification: the tag was lost on more than " +
@@ -98,21 +96,16 @@ Identification identify(HandLoop& loop, filter::Estimator& est, filter::Rng& rng
       continue;
     }
     const auto t0 = std::chrono::steady_clock::now();
-    rec.report = est.update(*m);
+    rec.report = est.update(*rec.move);
     id.filter_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    id.used.push_back(*m);
+    id.used.push_back(*rec.move);
     loop.notify([&](Observer& ob) { ob.on_explore(rec); });
   }
   while (static_cast<int>(id.held.size()) < s.held_out && id.lost_moves <= s.max_lost_moves) {
-    std::optional<filter::Move> m;
-    if (Outcome o = explore(&m); !o.ok()) return finish(o);
     ExploreRecord rec;
-    rec.index = made;
-    rec.held_out = true;
-    rec.goals = goals;
-    rec.move = m;
+    if (Outcome o = explore(&rec, true); !o.ok()) return finish(o);
     loop.notify([&](Observer& ob) { ob.on_explore(rec); });
-    if (m) id.held.push_back(*m);
+    if (rec.move) id.held.push_back(*rec.move);
     else ++id.lost_moves;
   }
   finish({});
