@@ -302,6 +302,28 @@ void report(const Setting& st, const std::vector<const Row*>& rows, const std::v
   filter::write_file_atomically(o.out + "/" + st.name + ".json", summary.dump(2) + "\n");
 }
 
+// Seconds of work left: each run not finished is expected to take what finished runs of its row
+// and setting took (else of its setting, else of any), less what it has run already.
+double time_left(const std::vector<Job>& jobs, double now) {
+  auto mean_of = [&](auto same) {
+    double sum = 0;
+    int n = 0;
+    for (const Job& j : jobs)
+      if (j.exit_code >= 0 && same(j)) sum += j.seconds, ++n;
+    return n ? sum / n : NAN;
+  };
+  double left = 0;
+  for (const Job& j : jobs) {
+    if (j.exit_code >= 0) continue;
+    double expect = mean_of([&](const Job& d) { return d.setting == j.setting && d.row == j.row; });
+    if (!std::isfinite(expect)) expect = mean_of([&](const Job& d) { return d.setting == j.setting; });
+    if (!std::isfinite(expect)) expect = mean_of([](const Job&) { return true; });
+    if (!std::isfinite(expect)) expect = 0;
+    left += std::max(0.0, expect - (j.pid > 0 ? now - j.started : 0.0));
+  }
+  return left;
+}
+
 int bench_table2(const Options& o, const std::string& command) {
   const std::vector<std::uint64_t> seeds = parse_seeds(o.seeds);
   const std::vector<Setting> settings = settings_named(o.settings);
@@ -330,7 +352,6 @@ int bench_table2(const Options& o, const std::string& command) {
   for (const Setting& st : settings) fs::create_directories(o.out + "/" + st.name);
   std::fprintf(stderr, "bench table2: %zu runs (%zu settings x %zu rows x %zu seeds), %d at once, into %s/\n", jobs.size(),
                settings.size(), rows.size(), seeds.size(), o.jobs, o.out.c_str());
-  const double t0 = now_s();
   std::size_t next = 0, done = 0;
   std::map<pid_t, std::size_t> running;
   while (done < jobs.size()) {
@@ -360,7 +381,7 @@ int bench_table2(const Options& o, const std::string& command) {
                std::to_string(static_cast<int>(get(m, {"waypoints_total"}))) + " waypoints, " +
                std::to_string(static_cast<int>(get(m, {"identification", "iterations"}))) + " moves";
     }
-    const double elapsed = now_s() - t0, left = elapsed / done * (jobs.size() - done);
+    const double left = time_left(jobs, now_s()) / o.jobs;
     std::fprintf(stderr, "[%3zu/%zu] %s %s seed %llu: %s, %.0f s, exit %d; about %.0f min left\n", done, jobs.size(),
                  j.setting.c_str(), j.row.c_str(), static_cast<unsigned long long>(j.seed), what.c_str(), j.seconds,
                  j.exit_code, left / 60);

@@ -16,9 +16,11 @@ namespace {
 
 double r3(double v) { return std::round(v * 1000) / 1000; }
 
+// mm, rounded to a micrometre; null where nothing was counted (not 0, which would read as perfect).
 nlohmann::json summary_mm(const control::Summary& s, bool with_max) {
-  nlohmann::json j{{"mean", r3(1e3 * s.mean)}, {"std", r3(1e3 * s.std)}};
-  if (with_max) j["max"] = r3(1e3 * s.max);
+  auto v = [&](double m) { return s.count ? nlohmann::json(r3(1e3 * m)) : nlohmann::json(); };
+  nlohmann::json j{{"mean", v(s.mean)}, {"std", v(s.std)}};
+  if (with_max) j["max"] = v(s.max);
   return j;
 }
 
@@ -254,7 +256,7 @@ void MetricsRecorder::on_path_end(const FollowResult& r) {
   j["wall_time_s"] = std::round((now_s() - start_) * 10) / 10;
   j["sim_time_s"] = std::round(stamp_ * 10) / 10;
   j["tracking"] = {{"frames", frames_}, {"lost_frames", lost_frames_},
-                   {"pose_error_mm", {{"mean", r3(1e3 * pe.mean)}, {"max", r3(1e3 * pe.max)}}}};
+                   {"pose_error_mm", {{"mean", summary_mm(pe, true)["mean"]}, {"max", summary_mm(pe, true)["max"]}}}};
   all_reached_ = waypoints_ > 0 && reached == waypoints_;
   filter::write_file_atomically(path_, j.dump(2) + "\n");
 }
