@@ -51,11 +51,14 @@ add_executable(ijpf_scenario_unit_tests scenario/loop_test.cc)
 target_link_libraries(ijpf_scenario_unit_tests PRIVATE ijpf::scenarios opencv_imgcodecs GTest::gtest_main ijpf_options)
 gtest_discover_tests(ijpf_scenario_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 # The backend a scenario makes: the grasp draw (unit) and the twin's trials (sim).
+add_executable(ijpf_grasp_draw_tests scenario/grasp_draw_test.cc)
+target_compile_definitions(ijpf_grasp_draw_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(ijpf_grasp_draw_tests PRIVATE ijpf::scenarios GTest::gtest_main ijpf_options)
+gtest_discover_tests(ijpf_grasp_draw_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 add_executable(ijpf_backend_tests scenario/backend_test.cc)
 target_compile_definitions(ijpf_backend_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(ijpf_backend_tests PRIVATE ijpf::scenarios ijpf::sim GTest::gtest_main ijpf_options)
-gtest_discover_tests(ijpf_backend_tests TEST_FILTER "GraspDraw.*" TEST_SUFFIX "" PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
-gtest_discover_tests(ijpf_backend_tests TEST_FILTER "TwinTrials.*" PROPERTIES LABELS sim DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(ijpf_backend_tests PROPERTIES LABELS sim DISCOVERY_TIMEOUT 60)
 
 add_executable(ijpf_scenario_tests scenario/run_test.cc)
 target_compile_definitions(ijpf_scenario_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

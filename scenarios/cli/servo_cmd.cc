@@ -144,7 +144,7 @@ nlohmann::json counters_json(const dynamixel::BusCounters& c) {
 int servo_check(const CheckOptions& o) {
   HardwareOverrides ov = o.overrides;
   if (!ov.camera) ov.camera = "none";
-  const dynamixel::HandConfig cfg = load_hardware(o.hardware, ov);
+  const dynamixel::HandConfig cfg = load_hardware(scenarios::find_file(o.hardware, "--hardware", "ijpf servo-check"), ov);
   hal::install_stop_signals();
   dynamixel::DynamixelHand hand(cfg, o.period);
   auto say = [&](const std::string& m) {
@@ -222,7 +222,7 @@ struct BenchOptions {
 };
 
 int bench_dynamixel(const BenchOptions& o) {
-  dynamixel::HandConfig cfg = load_hardware(o.hardware, {});
+  dynamixel::HandConfig cfg = load_hardware(scenarios::find_file(o.hardware, "--hardware", "ijpf bench dynamixel"), {});
   dynamixel::EmulatorSettings es;
   es.model = cfg.servo_model;
   es.ids = {cfg.abduction_id};

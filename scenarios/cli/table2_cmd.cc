@@ -5,6 +5,7 @@
 // path error and both waypoint errors, Table II beside them, and OUT/<setting>.json the same
 // numbers for tools.
 #include <fcntl.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -134,21 +135,28 @@ struct Job {
 
 double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
+// The run as a child process, its stdout and stderr into <dir>.log.
 pid_t spawn(const Job& job) {
   posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
+  if (int rc = posix_spawn_file_actions_init(&fa); rc != 0)
+    throw std::runtime_error(std::string("bench table2: posix_spawn_file_actions_init: ") + std::strerror(rc));
   const std::string log = job.dir + ".log";
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  std::vector<char*> argv;
-  for (const auto& a : job.args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
+  int rc = posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (rc == 0) rc = posix_spawn_file_actions_adddup2(&fa, 1, 2);
   pid_t pid = -1;
-  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
+  if (rc == 0) {
+    std::vector<char*> argv;
+    for (const auto& a : job.args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
+  }
   posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw std::runtime_error("bench table2: could not start " + job.args[0] + ": " + std::strerror(rc));
+  if (rc != 0) throw std::runtime_error("bench table2: could not start " + job.args[0] + " for " + job.dir + ": " + std::strerror(rc));
   return pid;
 }
+
+// A count from metrics.json as text ("?" when missing or null).
+std::string count_text(double v) { return std::isfinite(v) ? std::to_string(static_cast<long long>(v)) : "?"; }
 
 // Mean and std (population) of the values, skipping NaN.
 struct Stat {
@@ -203,7 +211,13 @@ void report(const Setting& st, const std::vector<const Row*>& rows, const std::v
   const std::time_t t = std::time(nullptr);
   std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&t));
   md << "# Table II on the twin, seeds " << o.seeds << ": " << st.name << " settings\n\n"
-     << "`" << command << "` (" << date << ", " << machine() << ", " << o.jobs << " runs at once). " << st.note << "\n\n"
+     << "`" << command << "` (" << date << ", " << machine() << ", " << o.jobs << " runs at once). " << st.note;
+  if (!o.sets.empty()) {
+    md << " In every run, also:";
+    for (const auto& x : o.sets) md << " `" << x << "`";
+    md << ".";
+  }
+  md << "\n\n"
      << "Per row: runs that reached every waypoint, then mean +- std over those runs (seeds) of each run's figure: "
         "identification moves; the stepwise error per axis in both readings (docs/scenarios.md: `step_result`, the goal "
         "a step aimed at against the POM after it; `lag`, the goal chosen against the POM before it); the path error; "
@@ -228,8 +242,8 @@ void report(const Setting& st, const std::vector<const Row*>& rows, const std::v
         ok.push_back(m);
       } else {
         std::string why = m.is_object() && m["stopped"].is_string() ? m["stopped"].get<std::string>()
-                          : m.is_object() ? std::to_string(static_cast<int>(get(m, {"waypoints_reached"}))) + " of " +
-                                                std::to_string(static_cast<int>(get(m, {"waypoints_total"}))) + " waypoints reached"
+                          : m.is_object() ? count_text(get(m, {"waypoints_reached"})) + " of " +
+                                                count_text(get(m, {"waypoints_total"})) + " waypoints reached"
                                           : "no metrics.json (exit " + std::to_string(j.exit_code) + ", see " + j.dir + ".log)";
         failures.push_back(std::string(row->label) + " seed " + std::to_string(j.seed) + ": " + why);
       }
@@ -285,8 +299,8 @@ void report(const Setting& st, const std::vector<const Row*>& rows, const std::v
      << kPaperIdentification[0] << " +- " << kPaperIdentification[1] << ").";
   if (icra_n > 0) {
     const double mu = icra_sum / icra_n, sd = std::sqrt(std::max(0.0, icra_sq / icra_n - mu * mu));
-    char b[160];
-    std::snprintf(b, sizeof b, " Waypoint error at the ICRA letters' segment ends, pooled: %.3f +- %.3f mm over %d points (paper, section IV-D: %.3f +- %.3f).",
+    char b[256];
+    std::snprintf(b, sizeof b, " Waypoint error at the ICRA letters' segment ends, pooled from each run's count, mean and std: %.3f +- %.3f mm over %d points (paper, section IV-D: %.3f +- %.3f).",
                   mu, sd, static_cast<int>(icra_n), kPaperWaypoint[0], kPaperWaypoint[1]);
     md << b;
     summary["icra_waypoint_error_mm"] = {{"mean", mu}, {"std", sd}, {"count", icra_n}};
@@ -354,6 +368,14 @@ int bench_table2(const Options& o, const std::string& command) {
                settings.size(), rows.size(), seeds.size(), o.jobs, o.out.c_str());
   std::size_t next = 0, done = 0;
   std::map<pid_t, std::size_t> running;
+  // Should this loop throw, the runs it started are stopped and reaped, not left behind.
+  struct Reaper {
+    std::map<pid_t, std::size_t>& running;
+    ~Reaper() {
+      for (const auto& [pid, job] : running) kill(pid, SIGTERM);
+      for (const auto& [pid, job] : running) waitpid(pid, nullptr, 0);
+    }
+  } reaper{running};
   while (done < jobs.size()) {
     while (running.size() < static_cast<std::size_t>(o.jobs) && next < jobs.size()) {
       fs::remove_all(jobs[next].dir);
@@ -377,9 +399,8 @@ int bench_table2(const Options& o, const std::string& command) {
     if (in) {
       const nlohmann::json m = nlohmann::json::parse(in, nullptr, false);
       if (m.is_object())
-        what = std::to_string(static_cast<int>(get(m, {"waypoints_reached"}))) + "/" +
-               std::to_string(static_cast<int>(get(m, {"waypoints_total"}))) + " waypoints, " +
-               std::to_string(static_cast<int>(get(m, {"identification", "iterations"}))) + " moves";
+        what = count_text(get(m, {"waypoints_reached"})) + "/" + count_text(get(m, {"waypoints_total"})) + " waypoints, " +
+               count_text(get(m, {"identification", "iterations"})) + " moves";
     }
     const double left = time_left(jobs, now_s()) / o.jobs;
     std::fprintf(stderr, "[%3zu/%zu] %s %s seed %llu: %s, %.0f s, exit %d; about %.0f min left\n", done, jobs.size(),

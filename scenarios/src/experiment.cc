@@ -108,6 +108,19 @@ RunReport run_experiment(const Scenario& scenario, const RunOptions& o) {
     throw std::runtime_error(st.message);
   }
   if (hal::Status st = hand.activate(); !st.ok()) throw std::runtime_error(st.message);
+  // Torque off however this ends: a result, an error, an exception from a recorder.
+  struct Deactivate {
+    hal::Hand& hand;
+    ~Deactivate() { hand.deactivate(); }
+  } deactivate_at_exit{hand};
+  // The grip guard reads actuator loads: a backend without them cannot run it.
+  if (!o.identify_only && sc.grip_floor_nm > 0) {
+    hal::HandReading r;
+    if (hal::Status st = hand.read(&r, nullptr); !st.ok()) throw std::runtime_error(st.message);
+    if (r.efforts.size() != r.positions.size())
+      throw ScenarioError(sc.source + ": control.grip_floor_nm: the " + hand.name() +
+                          " backend reports no actuator loads; set it to 0 to run without the grip guard");
+  }
   const std::unique_ptr<hal::TagTracker> tracker = make_tracker(hand, backend.object, prior.pose_dims());
   const std::unique_ptr<filter::Estimator> est = make_estimator(sc, prior);
   filter::Rng rng = exploration_rng(sc);
@@ -126,15 +139,17 @@ RunReport run_experiment(const Scenario& scenario, const RunOptions& o) {
     plot = std::make_unique<PathPlotRecorder>(out + "/path.png", sc.name);
     loop.add_observer(csv.get());
     loop.add_observer(plot.get());
+    // The video opens as the path starts (its frames are the steps).
+    if (o.video) {
+      video = std::make_unique<VideoRecorder>(out + "/tracking.mp4", hand.camera(), 1.0 / sc.period_s, backend.truth.get());
+      loop.add_observer(video.get());
+    }
   }
   for (Observer* ob : o.observers) loop.add_observer(ob);
 
   // Self-identification (Algorithm 1 through the HAL).
   const Identification id = identify(loop, *est, rng, identify_settings(sc));
-  if (!id.outcome.ok()) {
-    hand.deactivate();
-    throw std::runtime_error(id.outcome.message);
-  }
+  if (!id.outcome.ok()) throw std::runtime_error(id.outcome.message);
   if (o.identify_only) {
     hand.deactivate();
     say(out + "/jinv.json written");
@@ -143,11 +158,7 @@ RunReport run_experiment(const Scenario& scenario, const RunOptions& o) {
     return report;
   }
 
-  // Algorithm 2 along the path. The video opens as the path starts (its frames are the steps).
-  if (o.video) {
-    video = std::make_unique<VideoRecorder>(out + "/tracking.mp4", hand.camera(), 1.0 / sc.period_s, backend.truth.get());
-    loop.add_observer(video.get());
-  }
+  // Algorithm 2 along the path.
   const FollowResult fr = follow(loop, id.jinv, shape, id.home, follow_settings(sc));
   hand.deactivate();
   report.outcome = fr.outcome;

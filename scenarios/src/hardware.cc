@@ -1,6 +1,7 @@
 #include "ijpf/scenarios/hardware.h"
 
 #include <algorithm>
+#include <filesystem>
 
 #include "ijpf/dynamixel/serial_port.h"
 #include "yaml_reader.h"
@@ -72,7 +73,21 @@ dynamixel::HandConfig load_hardware(const std::string& path, const HardwareOverr
   if (o.port) c.port = *o.port;
   if (o.baud) c.baud = *o.baud;
   if (o.camera) c.camera = *o.camera;
-  if (o.calibration) c.calibration = *o.calibration;
+  if (o.calibration) {
+    c.calibration = *o.calibration;  // named on the command line: as the user typed it
+  } else if (!c.calibration.empty() && std::filesystem::path(c.calibration).is_relative()) {
+    // Named in the file: beside it, then in the repository, then from the working directory (the
+    // first that exists; none: as written, and the backend says it is missing).
+    const std::filesystem::path name(c.calibration);
+    for (const std::filesystem::path& p : {std::filesystem::absolute(path).parent_path() / name,
+                                           std::filesystem::path(repository_root()) / name, name}) {
+      std::error_code ec;
+      if (std::filesystem::is_regular_file(p, ec)) {
+        c.calibration = p.lexically_normal().string();
+        break;
+      }
+    }
+  }
   const auto& bauds = dynamixel::supported_bauds();
   if (std::find(bauds.begin(), bauds.end(), c.baud) == bauds.end())
     throw ScenarioError((o.baud ? std::string("--baud") : path + ": baud") + ": " + std::to_string(c.baud) +

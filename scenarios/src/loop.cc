@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 #include "ijpf/hal/stop.h"
 
@@ -22,7 +23,10 @@ const char* to_string(StageStatus s) {
 Outcome HandLoop::sense() {
   if (hal::stop_requested())
     return {StageStatus::kStopped, std::string("stopped by ") + hal::stop_signal_name() + ": torque off"};
-  if (hal::Status st = hand_.read(&now_.reading, &now_.frame); !st.ok()) return {StageStatus::kHandError, st.message};
+  // Into the spare sample first: a failed read leaves the last good one as it was.
+  if (hal::Status st = hand_.read(&next_.reading, &next_.frame); !st.ok()) return {StageStatus::kHandError, st.message};
+  std::swap(now_.reading, next_.reading);
+  std::swap(now_.frame, next_.frame);
   now_.track = tracker_.track(now_.frame.image);
   now_.pom.reset();
   if (now_.track.ok()) now_.pom = now_.track.X_CP.translation();
@@ -124,6 +128,10 @@ FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& sh
     loop.notify([&](Observer& ob) { ob.on_path_end(out); });
     return out;
   };
+  // Bad J^+, shape or settings are the caller's error, found before anything moves.
+  if (shape.waypoints.empty()) throw std::invalid_argument("follow: the shape has no waypoints");
+  const control::PathFollower validate(jinv, shape.waypoints, s.follower);
+  (void)validate;
   // Algorithm 2 along the path, from where identification began.
   Eigen::VectorXd goals = home;
   if (Outcome o = loop.write(goals); !o.ok()) return end(o, o.message);
@@ -141,10 +149,12 @@ FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& sh
   for (const auto& p : shape.waypoints) plan.waypoints.push_back(start + offset + p);
   plan.defining = shape.defining;
   control::Path approach;
-  if (offset.norm() > 0) {
-    approach = control::resample({start, plan.waypoints.front()}, s.spacing);
+  if (offset.norm() > 0) approach = control::resample({start, plan.waypoints.front()}, s.spacing);
+  if (approach.size() >= 2) {
     approach.pop_back();               // the shape's first point
     approach.erase(approach.begin());  // where the POM is
+  } else {
+    approach.clear();  // the shape begins where the POM is
   }
   plan.approach = static_cast<int>(approach.size());
   plan.followed = approach;
@@ -161,8 +171,18 @@ FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& sh
       }
   };
   const int max_steps = static_cast<int>(plan.followed.size()) * (s.follower.max_steps_per_waypoint + 1) + 100;
+  const bool guard = s.follower.grip_floor > 0;
   while (!follower.done() && out.steps < max_steps) {
     const Sample& now = loop.now();
+    // The grip guard reads the actuators' loads: a backend that stops reporting them is a
+    // hand error, not a reason to steer blind.
+    if (guard && (now.reading.efforts.size() != now.reading.positions.size() || !now.reading.efforts.allFinite())) {
+      shape_results();
+      const std::string m = "control: the grip guard needs " + std::to_string(now.reading.positions.size()) +
+                            " finite actuator loads; the " + loop.hand().name() + " hand reported " +
+                            std::to_string(now.reading.efforts.size()) + (now.reading.efforts.allFinite() ? "" : ", not all finite");
+      return end({StageStatus::kHandError, m}, m);
+    }
     const control::FollowStep st = follower.step(now.pom, now.reading.efforts);
     StepRecord rec;
     rec.step = out.steps;

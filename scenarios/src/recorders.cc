@@ -132,12 +132,13 @@ void PathCsvRecorder::on_path_end(const FollowResult&) { filter::write_file_atom
 // tracking.mp4.
 
 VideoRecorder::VideoRecorder(const std::string& path, const hal::CameraIntrinsics& camera, double fps, GroundTruth* truth)
-    : path_(path), camera_(camera), fps_(fps), truth_(truth) {
-  video_ = std::make_unique<hal::VideoFile>(path_, 2 * camera_.width, camera_.height, fps_);
-}
+    : path_(path), camera_(camera), fps_(fps), truth_(truth) {}
 VideoRecorder::~VideoRecorder() = default;
 
-void VideoRecorder::on_path_start(const PathPlan& plan) { goal_ = plan.waypoints; }
+void VideoRecorder::on_path_start(const PathPlan& plan) {
+  goal_ = plan.waypoints;
+  video_ = std::make_unique<hal::VideoFile>(path_, 2 * camera_.width, camera_.height, fps_);
+}
 
 void VideoRecorder::on_step(const StepRecord& r) {
   if (!video_) return;
@@ -206,7 +207,9 @@ void MetricsRecorder::on_path_start(const PathPlan& plan) {
 void MetricsRecorder::on_step(const StepRecord& r) {
   if (!metrics_ || !r.on_shape) return;
   if (r.sample->pom) metrics_->add_step(r.follow->goal, *r.sample->pom);  // the lag reading
-  if (r.applied) aimed_ = r.follow->goal;
+  // A step that moves aims at its goal; one holding still for the tag does not.
+  const control::FollowStatus st = r.follow->status;
+  if (r.applied && (st == control::FollowStatus::kMoving || st == control::FollowStatus::kReached)) aimed_ = r.follow->goal;
 }
 
 double MetricsRecorder::path_error_mean_mm() const { return metrics_ ? 1e3 * metrics_->path_error().mean : NAN; }

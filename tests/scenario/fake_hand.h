@@ -27,6 +27,10 @@ class FakeHand : public hal::Hand {
   Eigen::Vector3d chi0 = Eigen::Vector3d(0.001, -0.002, 0.08);  // m, the POM there
   Eigen::Vector3d slip = Eigen::Vector3d::Zero();  // added to the POM from read `slip_at_read` on
   int slip_at_read = -1;
+  // Actuator loads (N m) as the servos report them; empty: a backend that reports none. Or a
+  // rule by read (0-based).
+  Eigen::VectorXd efforts = Eigen::Vector3d::Constant(0.5);
+  std::function<Eigen::VectorXd(int)> efforts_at;
   // The script: reads (0-based) on which the tracker does not find the tag.
   std::set<int> lost_reads;
   std::function<bool(int)> lost_if;  // or a rule
@@ -56,7 +60,7 @@ class FakeHand : public hal::Hand {
     writes_before_read.push_back(static_cast<int>(writes.size()));
     ++reads;
     r->positions = u;
-    r->efforts = Eigen::Vector3d::Constant(0.5);
+    r->efforts = efforts_at ? efforts_at(reads - 1) : efforts;
     r->stamp = 0.1 * reads;
     if (frame) {
       frame->image = cv::Mat(camera_.height, camera_.width, CV_8UC3, cv::Scalar(0, 0, 0));

@@ -195,6 +195,34 @@ TEST(Follow, TheTagOutOfViewAtTheStartIsAnOutcome) {
   EXPECT_NE(r.outcome.message.find("not in view at the start"), std::string::npos);
 }
 
+// The grip guard (control.grip_floor_nm): with a slack tendon reported, the follower's steps
+// are shaped by it; with no loads reported at all, the path stops as a hand error, torque still
+// the caller's to turn off, rather than the follower throwing mid-path.
+TEST(Follow, TheGripGuardShapesStepsAndNeedsTheLoads) {
+  struct Grips : Observer {
+    int shaped = 0;
+    void on_step(const StepRecord& r) override { shaped += r.follow->grip; }
+  };
+  FollowSettings s = follow_settings_for_tests();
+  s.follower.grip_floor = 0.2;
+  Rig slack;
+  // The right finger's tendon under the floor for three samples (the linear hand does not tighten
+  // it by itself).
+  slack.hand.efforts_at = [](int read) {
+    return read >= 3 && read < 6 ? Eigen::VectorXd(Eigen::Vector3d(0.5, 0.1, 0.5)) : Eigen::VectorXd(Eigen::Vector3d::Constant(0.5));
+  };
+  Grips grips;
+  slack.loop.add_observer(&grips);
+  const FollowResult a = follow(slack.loop, slack.hand.J.inverse(), square(), slack.hand.u0, s);
+  EXPECT_TRUE(a.outcome.ok()) << a.outcome.message;
+  EXPECT_EQ(grips.shaped, 3);
+  Rig blind;
+  blind.hand.efforts.resize(0);
+  const FollowResult b = follow(blind.loop, blind.hand.J.inverse(), square(), blind.hand.u0, s);
+  EXPECT_EQ(b.outcome.status, StageStatus::kHandError);
+  EXPECT_NE(b.stopped.find("the grip guard needs 3 finite actuator loads; the fake hand reported 0"), std::string::npos) << b.stopped;
+}
+
 // The recorders after identification and the square with the exact inverse: every file there,
 // path.csv one line per step, metrics.json's figures as the linear hand makes them (each step
 // lands on its goal: the step-result reading is 0, the lag reading at least the tolerance).

@@ -105,4 +105,28 @@ TEST(Scenario, AMissingObjectFileNamesEveryPathTried) {
   std::filesystem::remove_all(dir);
 }
 
+// ijpf bench table2 on one row, one seed, one setting: the run it starts, its table and its JSON
+// agree with the run's own metrics.json.
+TEST(Scenario, TableTwoAggregatesItsRuns) {
+  const std::string out = ::testing::TempDir() + "ijpf_table2_" + std::to_string(getpid());
+  const std::string cmd = "cd /tmp && " IJPF_BINARY " bench table2 --seeds 3 --rows heart_small --settings paper --jobs 1 --out " +
+                          out + " > /dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const nlohmann::json run = read_json(out + "/paper/heart_small-3/metrics.json");
+  EXPECT_EQ(run["seed"], 3);
+  EXPECT_EQ(run["waypoint_spacing_mm"], 0.5);  // the paper's setting was passed on
+  const nlohmann::json table = read_json(out + "/paper.json");
+  ASSERT_EQ(table["rows"].size(), 1u);
+  const nlohmann::json& row = table["rows"][0];
+  EXPECT_EQ(row["row"], "Small Heart");
+  EXPECT_EQ(row["completed"], 1);
+  EXPECT_EQ(row["moves"]["mean"], run["identification"]["iterations"]);
+  EXPECT_DOUBLE_EQ(row["step_result_mm"]["y"]["mean"].get<double>(), run["stepwise_error_mm"]["step_result"]["y"]["mean"].get<double>());
+  EXPECT_EQ(row["paper_mm"]["x"]["mean"], 0.314);  // Table II's small heart
+  std::ifstream md(out + "/paper.md");
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("| Small Heart | 1/1 |"), std::string::npos) << text;
+  std::filesystem::remove_all(out);
+}
+
 }  // namespace

@@ -7,10 +7,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ijpf/filter/prior.h"
 #include "ijpf/sim/grasp.h"
 #include "ijpf/sim/kinematic_prior.h"
-#include "ijpf/sim/twin_jacobian.h"
 #include "ijpf/sim/renderer.h"
+#include "ijpf/sim/twin_jacobian.h"
 
 
 namespace ijpf::sim {
@@ -82,56 +83,88 @@ Agreement agreement(const Eigen::Matrix3d& J, const Eigen::Matrix3d& reference) 
 // derivative; the brush measured 1.01). On the eight grasps: 5 to 12 degrees, 0.55 to 1.01.
 bool holds(const Agreement& a) { return a.worst_angle < 15 * M_PI / 180 && a.min_ratio >= 0.5 && a.max_ratio <= 1.1; }
 
-// The twin at its grasp and the kinematic model behind the prior at the same joint angles and
-// POM: the Jacobian the prior's samples are made of, where the twin is.
-struct TwinAndModel {
-  Eigen::Matrix3d twin, model;  // POM m per actuator rad (position rows), camera axes
+// The twin at its grasp: its Jacobian (position rows, POM m per actuator rad, the camera's axes)
+// and what the kinematic model needs to be evaluated there, the joint angles and the POM.
+struct TwinGrasp {
+  Eigen::Matrix3d J;
+  std::vector<double> q;
+  Eigen::Vector3d pom_C;
 };
-TwinAndModel at_the_twins_grasp(const HandModel& hand, const HandModel& model_hand, const std::string& object_name) {
+TwinGrasp at_the_twins_grasp(const HandModel& hand, const std::string& object_name) {
   const ObjectModel object = load_object_model(IJPF_SOURCE_DIR "/urdf/objects/" + object_name + ".urdf");
   HandWorld world(hand, WorldSettings{});
   GraspSettings grip;
   grip.holding_tension = 50;  // the shipped scenarios' grasp.holding_tension_n
   const GraspResult g = establish_grasp(world, object, default_placement(object), grip);
   EXPECT_TRUE(g.ok) << object_name << ": " << g.failure;
-  std::vector<double> q(hand.joints.size(), 0.0);
-  for (const Tendon& t : hand.tendons)
-    for (const Pulley& p : t.pulleys) q[p.joint] = world.joint_angle(p.joint);
-  const Eigen::Vector3d pom_C = (palm_camera_pose(world).inverse() * world.pom_pose()).translation();
-  Eigen::MatrixXd Jm;
-  EXPECT_TRUE(kinematic_jacobian(model_hand, q, pom_C, &Jm));
-  const TwinJacobian tj = measure_twin_jacobian(world, g.servo_goals, 0.02, 0.15);
+  TwinGrasp t;
+  t.q.assign(hand.joints.size(), 0.0);
+  for (const Tendon& tendon : hand.tendons)
+    for (const Pulley& p : tendon.pulleys) t.q[p.joint] = world.joint_angle(p.joint);
+  t.pom_C = (palm_camera_pose(world).inverse() * world.pom_pose()).translation();
   // The twin measures in the palm frame; the camera's axes are the palm's (model_o.urdf).
-  return {tj.J.topRows(3), Jm.topRows(3)};
+  t.J = measure_twin_jacobian(world, g.servo_goals, 0.02, 0.15).J.topRows(3);
+  return t;
+}
+// The kinematic model of `hand` (the prior's sampler) at the twin's joint angles and POM.
+Eigen::Matrix3d model_at(const HandModel& hand, const TwinGrasp& t) {
+  Eigen::MatrixXd J;
+  EXPECT_TRUE(kinematic_jacobian(hand, t.q, t.pom_C, &J));
+  return J.topRows(3);
+}
+
+// The prior's own numbers against the twin's J^+: every entry within +-2 std, and the mean
+// pointing the way J^+ does (cosine of the two as vectors of 9, at least 0.5). The first alone
+// passed J^+ = 0 (the stds are 37 to 89 rad/m, the means at most 24); with the second, zero, a
+// J^+ of servos winding the other way, and a prior made as if they did, fail. The prior is
+// mirror-symmetric (its right and left rows agree), so it cannot tell those two fingers apart:
+// that is the model check's job.
+bool prior_holds(const filter::Prior& prior, const Eigen::Matrix3d& jinv) {
+  const Eigen::ArrayXXd z = (jinv - prior.mean).array() / prior.std.array();
+  const double n = jinv.norm() * prior.mean.norm();
+  const double cosine = n > 0 ? (jinv.array() * prior.mean.array()).sum() / n : 0.0;
+  return (z.abs() <= 2).all() && cosine >= 0.5;
 }
 
 // The prior (section III-C) is the kinematic model's inverse Jacobians over every grasp it can
-// make; here the model is checked where the twin's eight grasps are, column by column (the
-// committed prior is that model's: TheCommittedPriorIsCurrent). The check can fail, and does:
-// for a wrong J^+ (zero, or the twin's with the right and left fingers swapped) and for a wrong
-// prior (one made from a hand description whose right and left tendons are wired to each other's
-// servo). The old check (90% of J^+ entries within +-2 std of the prior) passed J^+ = 0 too.
+// make; here the model is checked where the twin's eight grasps are, column by column, and the
+// committed prior against the twin's J^+ (the committed prior is that model's:
+// TheCommittedPriorIsCurrent). Both checks can fail, and do: for a wrong J^+ (zero; the twin's
+// with the right and left fingers swapped; the twin's with its servos winding the other way) and
+// for a wrong prior (one made from a hand description with spools of twice the radius; the prior
+// of servos winding the other way). The old check (90% of J^+ entries within +-2 std of the
+// prior) passed J^+ = 0 too.
 TEST(KinematicPrior, TheModelBehindThePriorMovesThePomAsTheTwinDoes) {
   const HandModel hand = load_hand_model(kUrdf);
-  HandModel swapped = hand;  // the prior of a hand with two tendons on each other's servo
-  std::swap(swapped.tendons[1], swapped.tendons[2]);
+  const filter::Prior prior = filter::load_prior(IJPF_SOURCE_DIR "/data/model_o_prior.json");
+  HandModel big_spools = hand;  // a wrong description: every spool twice its radius
+  for (Tendon& t : big_spools.tendons) t.spool_radius *= 2;
+  filter::Prior reversed = prior;  // the prior of servos winding the other way
+  reversed.mean = -prior.mean;
   ASSERT_EQ(hand.tendons[1].name, "right");
   Eigen::Matrix3d swap_columns = Eigen::Matrix3d::Identity();
   swap_columns.col(1).swap(swap_columns.col(2));
   for (const char* name : {"yellow_cylinder", "blue_oval", "red_hexagon", "white_cuboid",
                            "blue_prism", "yellow_pear", "brush", "green_cube"}) {
     SCOPED_TRACE(name);
-    const TwinAndModel m = at_the_twins_grasp(hand, hand, name);
-    const Agreement a = agreement(m.twin, m.model);
-    std::printf("%s: worst column angle %.1f deg, twin / model length %.2f to %.2f\n", name, a.worst_angle * 180 / M_PI,
-                a.min_ratio, a.max_ratio);
+    const TwinGrasp t = at_the_twins_grasp(hand, name);
+    const Eigen::Matrix3d model = model_at(hand, t);
+    const Agreement a = agreement(t.J, model);
+    const Eigen::Matrix3d jinv = t.J.inverse();
+    std::printf("%s: worst column angle %.1f deg, twin / model length %.2f to %.2f, cosine of J^+ and the prior mean %.2f\n",
+                name, a.worst_angle * 180 / M_PI, a.min_ratio, a.max_ratio,
+                (jinv.array() * prior.mean.array()).sum() / (jinv.norm() * prior.mean.norm()));
     EXPECT_TRUE(holds(a));
-    // A wrong J^+ fails: zero (no move at all), or the fingers swapped.
-    EXPECT_FALSE(holds(agreement(Eigen::Matrix3d::Zero(), m.model)));
-    EXPECT_FALSE(holds(agreement(m.twin * swap_columns, m.model)));
-    // A wrong prior fails: the model of the miswired hand, at the same grasp.
-    const TwinAndModel w = at_the_twins_grasp(hand, swapped, name);
-    EXPECT_FALSE(holds(agreement(w.twin, w.model)));
+    EXPECT_TRUE(prior_holds(prior, jinv));
+    // A wrong J^+ fails: zero (no move at all), the fingers swapped, the servos reversed.
+    EXPECT_FALSE(holds(agreement(Eigen::Matrix3d::Zero(), model)));
+    EXPECT_FALSE(holds(agreement(t.J * swap_columns, model)));
+    EXPECT_FALSE(holds(agreement(-t.J, model)));
+    EXPECT_FALSE(prior_holds(prior, Eigen::Matrix3d::Zero()));
+    EXPECT_FALSE(prior_holds(prior, -jinv));
+    // A wrong prior fails: the model of the hand with the wrong spools, the reversed prior.
+    EXPECT_FALSE(holds(agreement(t.J, model_at(big_spools, t))));
+    EXPECT_FALSE(prior_holds(reversed, jinv));
   }
 }
 

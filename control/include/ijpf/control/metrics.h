@@ -2,8 +2,8 @@
 // - the stepwise error (section IV-C, Table II: "the absolute difference between the goal
 //   position and the position of the POM ... at every control step", per axis) in two readings:
 //   `lag`, the goal chosen for a step against the POM measured before it (what the follower saw
-//   when it chose the goal: never below the waypoint tolerance, since the goal chosen is the
-//   first waypoint farther than that), and `step_result`, the goal a step aimed at against the
+//   when it chose the goal: while the follower moves, never below the waypoint tolerance in
+//   norm, since the goal chosen is the first waypoint farther than that), and `step_result`, the goal a step aimed at against the
 //   POM measured after that step (how close the step got to where it was sent);
 // - the waypoint error (section IV-D: the L2 norm "at the end of a path segment"), at the
 //   waypoints given (a shape's defining points) or at every waypoint;

@@ -75,14 +75,15 @@ struct PathPlan {
   int approach = 0;          // waypoints of `followed` before the shape's first
 };
 
-// One control step of the follow stage.
+// One control step of the follow stage. The pointers are valid during the on_step call only:
+// an observer that keeps what it saw copies it.
 struct StepRecord {
   int step = 0;
   const Sample* sample = nullptr;          // what the follower saw (the POM before the step)
   const control::FollowStep* follow = nullptr;
   const Eigen::VectorXd* goals = nullptr;  // servo rad: the goals that brought the hand there
   bool on_shape = false;                   // the goal is one of the shape's, not the approach's
-  bool applied = false;                    // the step's actuator change is sent to the hand
+  bool applied = false;                    // the step's actuator change is sent to the hand (zero while waiting)
 };
 
 struct FollowResult {
@@ -93,7 +94,8 @@ struct FollowResult {
   int steps = 0;
 };
 
-// Everything a stage tells: override what is of interest. Called on the loop's thread, in order.
+// Everything a stage tells: override what is of interest. Called on the loop's thread, in order
+// of add_observer; what the arguments point to lives for the call only.
 class Observer {
  public:
   virtual ~Observer() = default;
@@ -127,7 +129,7 @@ class HandLoop {
   hal::Hand& hand_;
   const hal::PomTracker& tracker_;
   std::vector<Observer*> observers_;
-  Sample now_;
+  Sample now_, next_;
 };
 
 struct IdentifySettings {
@@ -163,8 +165,9 @@ struct Shape {
 
 // Algorithm 2 along `shape`: the actuators back to `home`, the shape placed at the POM seen
 // there (centred on it or begun at it), an approach to its first point when centred, then
-// equation 10 each control step until every waypoint is handled, the tag stays lost, or the
-// object slips.
+// equation 10 each control step until every waypoint is handled, the tag stays lost, the object
+// slips, or the hand fails (a read or write, or no actuator loads while the grip guard is on).
+// Throws std::invalid_argument only for a bad J^+ or shape (before anything moves).
 FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& shape,
                     const Eigen::VectorXd& home, const FollowSettings& settings);
 

@@ -56,7 +56,8 @@ class PathCsvRecorder : public Observer {
 // beside the twin's outside view (black on real hardware), one frame per control step.
 class VideoRecorder : public Observer {
  public:
-  // Throws std::runtime_error naming the path when no video writer opens.
+  // The file opens when the path starts (so a run that stops before writes none); that throws
+  // std::runtime_error naming the path when no video writer opens.
   VideoRecorder(const std::string& path, const hal::CameraIntrinsics& camera, double fps, GroundTruth* truth);
   ~VideoRecorder() override;
   void on_path_start(const PathPlan& plan) override;
