@@ -60,6 +60,13 @@ target_compile_definitions(ijpf_backend_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT
 target_link_libraries(ijpf_backend_tests PRIVATE ijpf::scenarios ijpf::sim GTest::gtest_main ijpf_options)
 gtest_discover_tests(ijpf_backend_tests PROPERTIES LABELS sim DISCOVERY_TIMEOUT 60)
 
+# Hostile input through the binary: each case fails before anything moves (unit).
+add_executable(ijpf_hostile_tests scenario/hostile_test.cc)
+target_compile_definitions(ijpf_hostile_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IJPF_BINARY="$<TARGET_FILE:ijpf>")
+target_link_libraries(ijpf_hostile_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main ijpf_options)
+add_dependencies(ijpf_hostile_tests ijpf)
+gtest_discover_tests(ijpf_hostile_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
 add_executable(ijpf_scenario_tests scenario/run_test.cc)
 target_compile_definitions(ijpf_scenario_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                        IJPF_BINARY="$<TARGET_FILE:ijpf>")
@@ -87,7 +94,7 @@ set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY
 add_executable(ijpf_dynamixel_tests dynamixel/hand_test.cc)
 target_compile_definitions(ijpf_dynamixel_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                         IJPF_BINARY="$<TARGET_FILE:ijpf>")
-target_link_libraries(ijpf_dynamixel_tests PRIVATE ijpf::dynamixel ijpf::sim ijpf::scenarios nlohmann_json::nlohmann_json opencv_imgcodecs
+target_link_libraries(ijpf_dynamixel_tests PRIVATE ijpf::dynamixel ijpf::sim ijpf::scenarios nlohmann_json::nlohmann_json opencv_imgcodecs opencv_videoio
                                                    GTest::gtest_main ijpf_options)
 add_dependencies(ijpf_dynamixel_tests ijpf)
 gtest_discover_tests(ijpf_dynamixel_tests PROPERTIES LABELS dynamixel DISCOVERY_TIMEOUT 60)

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -85,15 +86,29 @@ Path text_path(const std::string& text, double height) {
   const double unit = height / 6, advance = 5;
   Path path;
   double x0 = 0;
-  for (char raw : text) {
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char raw = text[i];
     const char c = static_cast<char>(std::toupper(static_cast<unsigned char>(raw)));
     if (c == ' ') {
       x0 += advance;
       continue;
     }
     const auto it = glyphs().find(c);
-    if (it == glyphs().end())
-      throw PathError(std::string("text: no glyph for '") + raw + "' (the font has A-Z, 0-9 and space)");
+    if (it == glyphs().end()) {
+      // Named whole: a UTF-8 character is several bytes, and half of one is not text.
+      std::size_t n = 1;
+      const auto lead = static_cast<unsigned char>(raw);
+      if (lead >= 0xF0) n = 4;
+      else if (lead >= 0xE0) n = 3;
+      else if (lead >= 0xC0) n = 2;
+      std::string ch = text.substr(i, n);
+      bool valid = lead >= 0x20 && lead != 0x7F && (n == 1 ? lead < 0x80 : i + n <= text.size());
+      for (std::size_t k = 1; valid && k < ch.size(); ++k) valid = (static_cast<unsigned char>(ch[k]) & 0xC0) == 0x80;
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02X", lead);
+      throw PathError("text: no glyph for " + (valid ? "'" + ch + "'" : std::string("the byte ") + hex) +
+                      " at byte " + std::to_string(i + 1) + " of the text (the font has A-Z, 0-9 and space)");
+    }
     for (const auto& stroke : parse_glyph(it->second))
       for (const Eigen::Vector2d& p : stroke)
         // Glyph y is up; the camera's y is down.
@@ -158,6 +173,7 @@ Path csv_path(const std::string& file) {
   int number = 0;
   while (std::getline(in, line)) {
     ++number;
+    if (line.size() > 1000) throw PathError(file + ":" + std::to_string(number) + ": a line of more than 1000 characters");
     const std::size_t first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
     std::vector<double> values;
@@ -181,7 +197,9 @@ Path csv_path(const std::string& file) {
       if (names) continue;
     }
     if (!numeric || values.size() < 2 || values.size() > 3)
-      throw PathError(file + ":" + std::to_string(number) + ": expected x,y[,z] in mm; got '" + line + "'");
+      throw PathError(file + ":" + std::to_string(number) + ": expected x,y[,z] in mm; got '" +
+                      (line.size() > 60 ? line.substr(0, 60) + "..." : line) + "'");
+    if (path.size() >= 200000) throw PathError(file + ": more than 200000 waypoints");
     path.emplace_back(values[0] * 1e-3, values[1] * 1e-3, values.size() == 3 ? values[2] * 1e-3 : 0.0);
   }
   if (path.size() < 2) throw PathError(file + ": a path needs at least two waypoints");

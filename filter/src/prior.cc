@@ -1,5 +1,6 @@
 #include "ijpf/filter/prior.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -83,6 +84,13 @@ void validate_prior(const Prior& p, const std::string& source) {
       if (!(p.std(a, j) > 0.0))
         fail(source, "std" + cell, "expected a standard deviation > 0, got " +
                                        std::to_string(p.std(a, j)));
+      // A bound no hand comes near (a million actuator rad per POM metre is a radian per
+      // micrometre): beyond it the weights of any real move underflow and nothing is learnt.
+      char got[32];
+      std::snprintf(got, sizeof got, "%g", std::max(std::abs(p.mean(a, j)), p.std(a, j)));
+      if (std::abs(p.mean(a, j)) > kMaxPriorEntry || p.std(a, j) > kMaxPriorEntry)
+        fail(source, (std::abs(p.mean(a, j)) > kMaxPriorEntry ? "mean" : "std") + cell,
+             std::string("expected at most 1e6 in size (actuator rad per POM m or rad), got ") + got);
     }
   if (p.samples < 0) fail(source, "samples", "expected a count >= 0");
 }

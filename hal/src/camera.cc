@@ -32,13 +32,23 @@ void CameraIntrinsics::validate() const {
     if (!std::isfinite(d)) throw std::invalid_argument("camera: distortion coefficients must be finite");
 }
 
+namespace {
+// OpenCV's messages run over lines and end with one; ours are one line.
+std::string one_line(std::string m) {
+  for (char& c : m)
+    if (c == '\n' || c == '\r') c = ' ';
+  while (!m.empty() && m.back() == ' ') m.pop_back();
+  return m;
+}
+}  // namespace
+
 CameraIntrinsics load_calibration(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw std::invalid_argument(path + ": no such calibration file");
   cv::FileStorage fs;
   try {
     fs.open(path, cv::FileStorage::READ);
   } catch (const cv::Exception& e) {
-    throw std::invalid_argument(path + ": not an OpenCV calibration file (" + e.msg + ")");
+    throw std::invalid_argument(path + ": not an OpenCV calibration file (" + one_line(e.msg) + ")");
   }
   if (!fs.isOpened()) throw std::invalid_argument(path + ": not an OpenCV calibration file");
   // Two layouts: calibration.cpp's sample (camera_matrix, distortion_coefficients,
@@ -66,7 +76,7 @@ CameraIntrinsics load_calibration(const std::string& path) {
     need("camera_matrix", "cameraMatrix") >> k;
     need("distortion_coefficients", "dist_coeffs") >> d;
   } catch (const cv::Exception& e) {
-    throw std::invalid_argument(path + ": unreadable entry (" + e.msg + ")");
+    throw std::invalid_argument(path + ": unreadable entry (" + one_line(e.msg) + ")");
   }
   if (k.rows != 3 || k.cols != 3) throw std::invalid_argument(path + ": camera_matrix: expected 3 x 3");
   k.convertTo(k, CV_64F);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -64,7 +65,10 @@ int bench_camera(const CameraOptions& o) {
     const auto t2 = clock::now();
     render_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     track_ms.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
+    if ((k + 1) % 100 == 0 || k + 1 == o.frames)
+      std::fprintf(stderr, "\rijpf bench camera: %d/%d frames", k + 1, o.frames), std::fflush(stderr);
   }
+  std::fprintf(stderr, "\n");
   auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];

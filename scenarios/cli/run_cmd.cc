@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "ijpf/control/path.h"
 #include "ijpf/filter/prior.h"
+#include "ijpf/hal/stop.h"
 #include "ijpf/scenarios/experiment.h"
 #include "ijpf/scenarios/scenario.h"
 
@@ -20,7 +21,7 @@ using scenarios::ScenarioError;
 
 struct RunOptions {
   std::string scenario;
-  std::optional<std::uint64_t> seed;
+  std::string seed;  // text: parsed strictly (CLI11 would wrap -1 and saturate 1e23)
   std::vector<std::string> sets;
   bool no_video = false;
   bool quiet = false;
@@ -31,18 +32,24 @@ struct RunOptions {
 
 int run_scenario(const RunOptions& o) {
   scenarios::Scenario sc = scenarios::load_scenario(o.scenario, o.sets);
-  if (o.seed) sc.seed = *o.seed;
+  if (!o.seed.empty()) {
+    try {
+      sc.seed = scenarios::parse_uint64(o.seed);
+    } catch (const ScenarioError& e) {
+      throw std::invalid_argument(std::string("--seed: ") + e.what());
+    }
+  }
   scenarios::RunOptions ro;
   ro.backend = o.backend;
   ro.out = o.out;
   ro.video = !o.no_video;
   ro.identify_only = o.identify_only;
   ro.progress = o.quiet ? nullptr : stderr;
+  // SIGINT and SIGTERM stop the run at its next step: torque off, outputs written, exit 130 / 143.
+  hal::install_stop_signals();
   const scenarios::RunReport r = scenarios::run_experiment(sc, ro);
-  // A hand that failed or a stop request is an error to report even when quiet; a path cut short
-  // (the tag lost, the object slipped) is in metrics.json and the progress.
-  if (r.outcome.status == scenarios::StageStatus::kHandError || r.outcome.status == scenarios::StageStatus::kStopped)
-    std::fprintf(stderr, "ijpf: %s (outputs so far in %s)\n", r.outcome.message.c_str(), r.out.c_str());
+  // Why a run ended early, on one line even when quiet (what was done is in its folder).
+  if (!r.outcome.ok()) std::fprintf(stderr, "ijpf: %s (what was done is in %s)\n", r.outcome.message.c_str(), r.out.c_str());
   std::cout << r.summary.dump() << std::endl;
   return r.exit_code;
 }

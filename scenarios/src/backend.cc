@@ -4,7 +4,6 @@
 
 #include "ijpf/dynamixel/dynamixel_hand.h"
 #include "ijpf/filter/rng.h"
-#include "ijpf/hal/stop.h"
 #include "ijpf/sim/hand_model.h"
 #include "ijpf/sim/sim_hand.h"
 
@@ -70,6 +69,12 @@ Backend make_backend(const Scenario& scenario, const BackendOptions& o) {
   if (sc.tag_size_mm > 0 && std::abs(sc.tag_size_mm * 1e-3 - b.object.tag_size) > 1e-6)
     throw ScenarioError(sc.source + ": pom.tag_size_mm does not match " + sc.object);
   if (o.hal == "sim") {
+    // The hand description, checked now (bad input, exit 2) rather than when the twin is built.
+    try {
+      (void)sim::load_hand_model(sc.hand);
+    } catch (const sim::HandModelError& e) {
+      throw ScenarioError(sc.source + ": hand: " + e.what());
+    }
     sim::SimHandSettings hs;
     hs.hand_urdf = sc.hand;
     hs.object_urdf = sc.object;
@@ -100,7 +105,6 @@ Backend make_backend(const Scenario& scenario, const BackendOptions& o) {
       throw std::invalid_argument(o.hardware + ": camera.source: a scenario needs the palm camera (not 'none')");
     b.description = "hardware " + o.hardware + " on " + hw.port + " at " + std::to_string(hw.baud) + " baud, camera " + hw.camera;
     b.hand = std::make_unique<dynamixel::DynamixelHand>(hw, sc.period_s);
-    hal::install_stop_signals();
   } else {
     throw std::invalid_argument("backend: '" + o.hal + "': expected sim or dynamixel");
   }

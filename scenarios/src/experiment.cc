@@ -8,6 +8,8 @@
 #include "ijpf/filter/linear_posterior.h"
 #include "ijpf/filter/particle_filter.h"
 #include "ijpf/filter/rng.h"
+#include "ijpf/hal/stop.h"
+#include "ijpf/scenarios/output.h"
 #include "ijpf/scenarios/recorders.h"
 
 namespace ijpf::scenarios {
@@ -24,8 +26,25 @@ control::Path goal_path(const Scenario& s) {
 }  // namespace
 
 Shape shape_of(const Scenario& s) {
+  const control::Path path = goal_path(s);
+  // Limits that no hand path comes near, checked before anything is resampled or allocated.
+  Eigen::Vector3d lo = path.front(), hi = lo;
+  double length = 0;
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    lo = lo.cwiseMin(path[i]), hi = hi.cwiseMax(path[i]);
+    if (i) length += (path[i] - path[i - 1]).norm();
+  }
+  const double extent_mm = 1e3 * (hi - lo).maxCoeff();
+  if (extent_mm > kMaxPathExtentMm)
+    throw ScenarioError(s.source + ": path: " + std::to_string(extent_mm) + " mm across; at most " +
+                        std::to_string(static_cast<int>(kMaxPathExtentMm)) + " mm (the Model O moves a POM about 15 mm)");
+  const double waypoints = path.size() + 1e3 * length / s.spacing_mm;
+  if (waypoints > kMaxWaypoints)
+    throw ScenarioError(s.source + ": path: about " + std::to_string(static_cast<long long>(waypoints)) + " waypoints (" +
+                        std::to_string(1e3 * length) + " mm at control.spacing_mm " + std::to_string(s.spacing_mm) +
+                        "); at most " + std::to_string(kMaxWaypoints) + ": a shorter path or a wider spacing");
   Shape shape;
-  shape.waypoints = control::resample(goal_path(s), s.spacing_mm * 1e-3, &shape.defining);
+  shape.waypoints = control::resample(path, s.spacing_mm * 1e-3, &shape.defining);
   return shape;
 }
 
@@ -77,15 +96,21 @@ FollowSettings follow_settings(const Scenario& sc) {
 }
 
 RunReport run_experiment(const Scenario& scenario, const RunOptions& o) {
-  // Everything that can be wrong with the input, before anything moves.
+  // Everything that can be wrong with the input, before anything moves or is written.
   Scenario sc = scenario;
   resolve_files(&sc);
   const filter::Prior prior = filter::load_prior(sc.prior);
   if (prior.actuator_count() != 3) throw ScenarioError(sc.source + ": prior: needs 3 actuator rows");
+  if (prior.pose_dims() != 3)
+    throw ScenarioError(sc.source + ": prior: " + sc.prior + " has " + std::to_string(prior.pose_dims()) +
+                        " pose dimensions; identification here measures the POM's position only (3): use a 3-D prior "
+                        "such as data/model_o_prior.json");
   const Shape shape = shape_of(sc);
+  Backend backend = make_backend(sc, o.backend);
   RunReport report;
   report.out = o.out.empty() ? "runs/" + sc.name + "-" + std::to_string(sc.seed) : o.out;
-  std::filesystem::create_directories(report.out);
+  // The folder: claimed (writable, not in use) before any work; released when the run ends.
+  const OutputFolder folder(report.out);
   const std::string out = report.out;
   auto say = [&](const std::string& m) {
     if (o.progress) std::fprintf(o.progress, "%s\n", m.c_str());
@@ -95,8 +120,7 @@ RunReport run_experiment(const Scenario& scenario, const RunOptions& o) {
   info.seed = sc.seed;
   info.particles = sc.estimator == "posterior" ? 0 : sc.particles;
   info.waypoint_spacing_mm = sc.spacing_mm;
-
-  Backend backend = make_backend(sc, o.backend);
+  info.waypoints_total = static_cast<int>(shape.waypoints.size());
   info.hal = backend.hand->name();
   if (backend.grasp) info.grasp = to_json(*backend.grasp);
   MetricsRecorder metrics(out + "/metrics.json", info, backend.truth.get());
@@ -146,15 +170,36 @@ RunReport run_experiment(const Scenario& scenario, const RunOptions& o) {
     }
   }
   for (Observer* ob : o.observers) loop.add_observer(ob);
+  // How a run that ends here exits: 128 + the signal for a stop request, else `otherwise`.
+  auto exit_code = [](const Outcome& outcome, int otherwise) {
+    return outcome.status == StageStatus::kStopped && hal::stop_signal() ? 128 + hal::stop_signal() : otherwise;
+  };
 
   // Self-identification (Algorithm 1 through the HAL).
   const Identification id = identify(loop, *est, rng, identify_settings(sc));
-  if (!id.outcome.ok()) throw std::runtime_error(id.outcome.message);
   if (o.identify_only) {
     hand.deactivate();
     say(out + "/jinv.json written");
+    report.outcome = id.outcome;
     report.summary = jinv.summary();
-    report.exit_code = id.converged ? 0 : 1;
+    report.exit_code = id.outcome.ok() ? (id.converged ? 0 : 1) : exit_code(id.outcome, 1);
+    return report;
+  }
+  Outcome before_path = id.outcome;
+  if (before_path.ok() && sc.require_converged && !id.converged)
+    before_path = {StageStatus::kNotConverged,
+                   "identification did not converge in " + std::to_string(sc.max_iterations) +
+                       " moves; the path needs a converged estimate (control.require_converged: false runs it anyway)"};
+  if (!before_path.ok()) {
+    // No path: what was done is written all the same (metrics.json says why it stopped).
+    hand.deactivate();
+    FollowResult none;
+    none.outcome = before_path;
+    none.stopped = stopped_text(before_path);
+    loop.notify([&](Observer& ob) { ob.on_path_end(none); });
+    report.outcome = before_path;
+    report.summary = metrics.summary();
+    report.exit_code = exit_code(before_path, 1);
     return report;
   }
 
@@ -166,7 +211,7 @@ RunReport run_experiment(const Scenario& scenario, const RunOptions& o) {
   say(out + "/: " + std::to_string(report.summary["waypoints_reached"].get<int>()) + " of " +
       std::to_string(shape.waypoints.size()) + " waypoints reached, path error " +
       std::to_string(metrics.path_error_mean_mm()) + " mm mean");
-  report.exit_code = metrics.all_reached() ? 0 : 1;
+  report.exit_code = exit_code(fr.outcome, metrics.all_reached() ? 0 : 1);
   return report;
 }
 

@@ -16,8 +16,14 @@ const char* to_string(StageStatus s) {
     case StageStatus::kSlipped: return "slipped";
     case StageStatus::kHandError: return "hand_error";
     case StageStatus::kStopped: return "stopped";
+    case StageStatus::kNotConverged: return "not_converged";
   }
   return "?";
+}
+
+std::string stopped_text(const Outcome& o) {
+  if (o.ok()) return "";
+  return o.status == StageStatus::kStopped ? std::string(hal::stop_signal_name()) : o.message;
 }
 
 Outcome HandLoop::sense() {
@@ -48,6 +54,8 @@ Identification identify(HandLoop& loop, filter::Estimator& est, filter::Rng& rng
     id.converged = est.converged();
     id.jinv = est.estimate();
     id.spread = est.spread();
+    if (id.outcome.ok() && !id.held.empty()) id.held_out_error = filter::prediction_error(id.jinv, id.held);
+    loop.notify([&](Observer& ob) { ob.on_identified(id); });
     return id;
   };
   if (Outcome o = loop.sense(); !o.ok()) return finish(o);
@@ -89,7 +97,8 @@ Identification identify(HandLoop& loop, filter::Estimator& est, filter::Rng& rng
     rec->move = m;
     return {};
   };
-  while (est.iterations() < s.max_iterations && !est.converged()) {
+  int given = 0;  // moves given to the estimator: bounded whatever it makes of them
+  while (given < s.max_iterations && !est.converged()) {
     ExploreRecord rec;
     if (Outcome o = explore(&rec, false); !o.ok()) return finish(o);
     if (!rec.move) {
@@ -102,7 +111,9 @@ Identification identify(HandLoop& loop, filter::Estimator& est, filter::Rng& rng
     const auto t0 = std::chrono::steady_clock::now();
     rec.report = est.update(*rec.move);
     id.filter_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    id.used.push_back(*rec.move);
+    ++given;
+    if (rec.report.status == filter::Status::kOk) id.used.push_back(*rec.move);
+    else ++id.rejected_moves;
     loop.notify([&](Observer& ob) { ob.on_explore(rec); });
   }
   while (static_cast<int>(id.held.size()) < s.held_out && id.lost_moves <= s.max_lost_moves) {
@@ -112,10 +123,7 @@ Identification identify(HandLoop& loop, filter::Estimator& est, filter::Rng& rng
     if (rec.move) id.held.push_back(*rec.move);
     else ++id.lost_moves;
   }
-  finish({});
-  if (!id.held.empty()) id.held_out_error = filter::prediction_error(id.jinv, id.held);
-  loop.notify([&](Observer& ob) { ob.on_identified(id); });
-  return id;
+  return finish({});
 }
 
 FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& shape, const Eigen::VectorXd& home,
@@ -134,8 +142,8 @@ FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& sh
   (void)validate;
   // Algorithm 2 along the path, from where identification began.
   Eigen::VectorXd goals = home;
-  if (Outcome o = loop.write(goals); !o.ok()) return end(o, o.message);
-  if (Outcome o = loop.sense(); !o.ok()) return end(o, o.message);
+  if (Outcome o = loop.write(goals); !o.ok()) return end(o, stopped_text(o));
+  if (Outcome o = loop.sense(); !o.ok()) return end(o, stopped_text(o));
   if (!loop.now().pom) {
     const std::string m = "control: the tag is not in view at the start of the path";
     return end({StageStatus::kTagLost, m}, m);
@@ -216,11 +224,11 @@ FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& sh
     ++out.steps;
     if (Outcome o = loop.write(goals); !o.ok()) {
       shape_results();
-      return end(o, o.message);
+      return end(o, stopped_text(o));
     }
     if (Outcome o = loop.sense(); !o.ok()) {
       shape_results();
-      return end(o, o.message);
+      return end(o, stopped_text(o));
     }
   }
   shape_results();

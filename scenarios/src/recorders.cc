@@ -77,11 +77,16 @@ void ProgressPrinter::say(const std::string& line) const { std::fprintf(out_, "%
 
 void ProgressPrinter::on_explore(const ExploreRecord& r) {
   if (r.held_out || !r.move) return;
+  if (r.report.status != filter::Status::kOk) {
+    say("  move " + std::to_string(r.index) + ": the estimator could not use it (" + filter::to_string(r.report.status) + ")");
+    return;
+  }
   say("  move " + std::to_string(r.report.iteration) + ": prediction error " +
       std::to_string(r.report.prediction_error) + (r.report.converged ? " (converged)" : ""));
 }
 
 void ProgressPrinter::on_identified(const Identification& id) {
+  if (!id.outcome.ok()) return;  // the run says why it stopped
   std::ostringstream m;
   m << "J^+ estimate (rad per mm):\n" << id.jinv / 1000;
   say(m.str());
@@ -89,7 +94,7 @@ void ProgressPrinter::on_identified(const Identification& id) {
       "); held-out prediction error " + std::to_string(id.held_out_error));
 }
 
-void ProgressPrinter::on_step(const StepRecord& r) {
+void ProgressPrinter::on_tag(const StepRecord& r) {
   if (!r.sample->pom) {
     if (lost_reason_.empty())
       say("step " + std::to_string(r.step) + ": the tag is lost (" + r.sample->track.reason + "); holding still");
@@ -98,6 +103,24 @@ void ProgressPrinter::on_step(const StepRecord& r) {
     say("step " + std::to_string(r.step) + ": the tag is back");
     lost_reason_.clear();
   }
+}
+
+void ProgressPrinter::on_path_start(const PathPlan& plan) {
+  total_ = static_cast<int>(plan.waypoints.size());
+  approach_ = plan.approach;
+  last_ = std::chrono::steady_clock::now();
+  say("path: " + std::to_string(total_) + " waypoints" +
+      (approach_ ? " after an approach of " + std::to_string(approach_) : std::string()));
+}
+
+void ProgressPrinter::on_step(const StepRecord& r) {
+  on_tag(r);
+  // Waypoints done, every few seconds at most.
+  const auto now = std::chrono::steady_clock::now();
+  if (std::chrono::duration<double>(now - last_).count() < period_s_) return;
+  last_ = now;
+  const int done = std::max(0, r.follow->waypoint - approach_);
+  say("  path: " + std::to_string(done) + " of " + std::to_string(total_) + " waypoints, step " + std::to_string(r.step));
 }
 
 void ProgressPrinter::on_path_end(const FollowResult& r) {
@@ -173,7 +196,7 @@ void PathPlotRecorder::on_path_end(const FollowResult&) {
 // metrics.json.
 
 MetricsRecorder::MetricsRecorder(std::string path, RunInfo info, const GroundTruth* truth)
-    : path_(std::move(path)), info_(std::move(info)), truth_(truth), start_(now_s()) {}
+    : path_(std::move(path)), info_(std::move(info)), truth_(truth), start_(now_s()), waypoints_(info_.waypoints_total) {}
 
 void MetricsRecorder::on_sample(const Sample& s) {
   // The step-result reading: the goal the last step aimed at against the POM after it.
@@ -195,7 +218,8 @@ void MetricsRecorder::on_identified(const Identification& id) {
                      {"particles", info_.particles},
                      {"filter_hz", id.filter_seconds > 0 ? std::round(id.iterations / id.filter_seconds * 10) / 10 : 0.0},
                      {"prediction_error", std::isfinite(id.held_out_error) ? nlohmann::json(r3(id.held_out_error)) : nlohmann::json()},
-                     {"held_out_moves", static_cast<int>(id.held.size())}};
+                     {"held_out_moves", static_cast<int>(id.held.size())},
+                     {"rejected_moves", id.rejected_moves}};
 }
 
 void MetricsRecorder::on_path_start(const PathPlan& plan) {
@@ -276,6 +300,8 @@ void JinvRecorder::on_identified(const Identification& id) {
   j["estimator"] = id.estimator;
   j["iterations"] = id.iterations;
   j["converged"] = id.converged;
+  j["rejected_moves"] = id.rejected_moves;
+  j["stopped"] = id.outcome.ok() ? nlohmann::json() : nlohmann::json(stopped_text(id.outcome));
   j["prediction_error"] = error;
   j["held_out_moves"] = static_cast<int>(id.held.size());
   j["units"] = "actuator rad per POM m (x, y, z in the camera frame)";

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 
@@ -25,7 +26,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
       {"hand", [&](auto& n, auto& k) { s.hand = r.text(n, k); }},
       {"object", [&](auto& n, auto& k) { s.object = r.text(n, k); have_object = true; }},
       {"prior", [&](auto& n, auto& k) { s.prior = r.text(n, k); }},
-      {"seed", [&](auto& n, auto& k) { s.seed = static_cast<std::uint64_t>(r.number(n, k, 0, 9.0e15)); }},
+      {"seed", [&](auto& n, auto& k) { s.seed = r.uint64(n, k); }},
       {"pom", [&](auto& n, auto& k) {
          section(r, n, k, {{"tag_id", [&](auto& m, auto& q) { s.tag_id = r.integer(m, q, 0, 586); }},
                            {"tag_size_mm", [&](auto& m, auto& q) { s.tag_size_mm = r.number(m, q, 1, 200); }}});
@@ -54,6 +55,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
              {"abort_mm", [&](auto& m, auto& q) { s.abort_mm = r.number(m, q, 0.5, 100); }},
              {"grip_floor_nm", [&](auto& m, auto& q) { s.grip_floor_nm = r.number(m, q, 0, 5); }},
              {"grip_gain", [&](auto& m, auto& q) { s.grip_gain = r.number(m, q, 1e-4, 10); }},
+             {"require_converged", [&](auto& m, auto& q) { s.require_converged = r.boolean(m, q); }},
          });
        }},
       {"path", [&](auto& n, auto& k) {
@@ -92,13 +94,32 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
        }},
   });
   if (s.name.empty()) r.fail("name", "missing");
+  // The name becomes a folder name (runs/<name>-<seed>/): nothing that leaves runs/ or that a
+  // file system refuses.
+  if (s.name.size() > 100) r.fail("name", "at most 100 characters; got " + std::to_string(s.name.size()));
+  if (s.name[0] == '.' || s.name[0] == '-' ||
+      s.name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789._-") != std::string::npos)
+    r.fail("name", "letters, digits, '.', '_' and '-' only, not first '.' or '-' (it names the output folder); got '" + s.name + "'");
   if (!have_object) r.fail("object", "missing: the object URDF");
   if (!have_path || s.path_kind.empty()) r.fail("path.kind", "missing: text, heart, star, brush or csv");
   if (s.path_kind == "letter") s.path_kind = "text";
   if (s.path_kind == "text" && s.text.empty()) r.fail("path.text", "missing for a text path");
+  if (s.text.size() > 100) r.fail("path.text", "at most 100 characters; got " + std::to_string(s.text.size()));
   if (s.path_kind == "csv" && s.csv.empty()) r.fail("path.file", "missing for a csv path");
   if (s.path_kind == "heart" && s.width_mm == 0) s.width_mm = s.height_mm;
   return s;
+}
+
+std::uint64_t parse_uint64(const std::string& text) {
+  const std::string expected = "expected a whole number from 0 to 18446744073709551615; got '" + text + "'";
+  if (text.empty() || text.size() > 20 || text.find_first_not_of("0123456789") != std::string::npos) throw ScenarioError(expected);
+  std::uint64_t v = 0;
+  for (char c : text) {
+    const std::uint64_t d = static_cast<std::uint64_t>(c - '0');
+    if (v > (UINT64_MAX - d) / 10) throw ScenarioError(expected);
+    v = v * 10 + d;
+  }
+  return v;
 }
 
 namespace {

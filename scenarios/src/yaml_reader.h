@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <set>
@@ -13,6 +14,9 @@
 #include "ijpf/scenarios/scenario.h"
 
 namespace ijpf::scenarios {
+
+// What a node holds, for messages: 'text', a list, a map, nothing.
+std::string describe(const YAML::Node& n);
 
 struct Reader {
   const std::string& file;
@@ -24,7 +28,7 @@ struct Reader {
     try {
       v = n.as<double>();
     } catch (const YAML::Exception&) {
-      fail(key, "expected a number; got '" + (n.IsScalar() ? n.Scalar() : std::string("a ") + (n.IsMap() ? "map" : "list")) + "'");
+      fail(key, "expected a number; got " + describe(n));
     }
     if (!std::isfinite(v) || v < lo || v > hi)
       fail(key, "must be between " + std::to_string(lo) + " and " + std::to_string(hi) + "; got " + n.Scalar());
@@ -41,11 +45,20 @@ struct Reader {
       if (v == "true") return true;
       if (v == "false") return false;
     }
-    fail(key, "expected true or false; got '" + (n.IsScalar() ? n.Scalar() : std::string("a ") + (n.IsMap() ? "map" : "list")) + "'");
+    fail(key, "expected true or false; got " + describe(n));
   }
   std::string text(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) fail(key, "expected text");
+    if (!n.IsScalar()) fail(key, "expected text; got " + describe(n));
     return n.Scalar();
+  }
+  // A whole number in 0 .. 2^64 - 1, read from its digits (a double would round and saturate).
+  std::uint64_t uint64(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar()) fail(key, "expected a whole number from 0 to 18446744073709551615; got " + describe(n));
+    try {
+      return parse_uint64(n.Scalar());
+    } catch (const ScenarioError& e) {
+      fail(key, e.what());
+    }
   }
   std::string one_of(const YAML::Node& n, const std::string& key, const std::set<std::string>& allowed) const {
     const std::string v = text(n, key);

@@ -85,6 +85,14 @@ TEST_F(Calibration, ErrorsNameTheFileAndTheEntry) {
   EXPECT_EQ(message(file("b.yaml")), file("b.yaml") + ": camera_matrix: expected 3 x 3");
   std::ofstream(file("junk.yaml")) << "this: [is not: {an opencv file\n";
   EXPECT_EQ(message(file("junk.yaml")).rfind(file("junk.yaml") + ": ", 0), 0u);
+  // Garbage OpenCV chokes on: its message, which runs over lines, comes back on one.
+  for (const char* garbage : {"%YAML:1.0\n{{{{ not: [ calibration\n", "<?xml version=\"1.0\"?>\n<opencv_storage><x>\n",
+                              "\x01\x02\xff\xfe binary"}) {
+    std::ofstream(file("garbage.yaml")) << garbage;
+    const std::string m = message(file("garbage.yaml"));
+    EXPECT_EQ(m.rfind(file("garbage.yaml") + ": ", 0), 0u) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
 }
 
 }  // namespace

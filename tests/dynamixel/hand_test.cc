@@ -15,6 +15,7 @@
 #include <thread>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "ijpf/scenarios/hardware.h"
 #include "ijpf/dynamixel/dynamixel_hand.h"
@@ -458,34 +459,38 @@ TEST(CommandLine, SetupErrorsAreOneLineWithExitCode2) {
   std::filesystem::remove_all(dir);
 }
 
+// The twin's palm frames of the blue prism under small moves, f_0000.png on: a camera for the
+// Dynamixel backend's tests (the frames do not follow the emulated servos).
+void write_twin_frames(const std::filesystem::path& dir, int count) {
+  std::filesystem::create_directories(dir);
+  sim::SimHandSettings hs;
+  hs.hand_urdf = IJPF_SOURCE_DIR "/urdf/model_o.urdf";
+  hs.object_urdf = IJPF_SOURCE_DIR "/urdf/objects/blue_prism.urdf";
+  sim::SimHand twin(hs);
+  ASSERT_TRUE(twin.configure().ok());
+  ASSERT_TRUE(twin.activate().ok());
+  hal::HandReading r;
+  hal::CameraFrame f;
+  ASSERT_TRUE(twin.read(&r, &f).ok());
+  const Eigen::VectorXd home = r.positions;
+  for (int i = 0; i < count; ++i) {
+    ASSERT_TRUE(twin.read(&r, &f).ok());
+    char name[64];
+    std::snprintf(name, sizeof name, "f_%04d.png", i);
+    ASSERT_TRUE(cv::imwrite((dir / name).string(), f.image));
+    Eigen::VectorXd g = home;
+    g[i % 3] += 0.02 * ((i / 3) % 2 ? 1 : -1);
+    ASSERT_TRUE(twin.write(g).ok());
+  }
+}
+
 TEST(CommandLine, IdentifyRunsThroughTheDynamixelBackend) {
   // The identical loop on the other backend: ijpf identify with --hal dynamixel drives the
   // emulated servos through the pty and reads its camera from files (the twin's palm frames of
   // the scenario's object, so the tracker finds the tag in every one). The frames do not follow
   // the servos, so the estimate means nothing: what is checked is the plumbing, end to end.
   const auto dir = std::filesystem::temp_directory_path() / ("ijpf_e2e_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir / "frames");
-  {
-    sim::SimHandSettings hs;
-    hs.hand_urdf = IJPF_SOURCE_DIR "/urdf/model_o.urdf";
-    hs.object_urdf = IJPF_SOURCE_DIR "/urdf/objects/blue_prism.urdf";
-    sim::SimHand twin(hs);
-    ASSERT_TRUE(twin.configure().ok());
-    ASSERT_TRUE(twin.activate().ok());
-    hal::HandReading r;
-    hal::CameraFrame f;
-    ASSERT_TRUE(twin.read(&r, &f).ok());
-    const Eigen::VectorXd home = r.positions;
-    for (int i = 0; i < 80; ++i) {
-      ASSERT_TRUE(twin.read(&r, &f).ok());
-      char name[64];
-      std::snprintf(name, sizeof name, "f_%04d.png", i);
-      ASSERT_TRUE(cv::imwrite((dir / "frames" / name).string(), f.image));
-      Eigen::VectorXd g = home;
-      g[i % 3] += 0.02 * ((i / 3) % 2 ? 1 : -1);
-      ASSERT_TRUE(twin.write(g).ok());
-    }
-  }
+  write_twin_frames(dir / "frames", 80);
   EmulatorSettings es = bus_for(kXm);
   ServoEmulator emu(es);
   emu.start();
@@ -508,6 +513,128 @@ TEST(CommandLine, IdentifyRunsThroughTheDynamixelBackend) {
     EXPECT_GE(s.torque_on_count, 1u) << "servo " << s.id;
   }
   EXPECT_GT(emu.counters().requests, static_cast<std::uint64_t>(2 * j["iterations"].get<int>()));
+  std::filesystem::remove_all(dir);
+}
+
+std::string text_of(const std::string& file) {
+  std::ifstream in(file);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+bool log_has(const std::string& file, const std::string& what, double seconds) {
+  return wait_for([&] { return text_of(file).find(what) != std::string::npos; }, seconds);
+}
+int csv_rows(const std::string& file) {
+  std::ifstream in(file);
+  std::string line;
+  int n = -1;  // the header
+  while (std::getline(in, line)) ++n;
+  return n;
+}
+
+// `ijpf run` on the Dynamixel backend against the emulator, camera from the twin's frames, the
+// path run whatever identification made of frames that do not follow the servos: interrupted
+// during the path, the camera running out during it, and identification that did not converge
+// (issue 14: nothing lost on either backend).
+struct DynamixelRun {
+  std::filesystem::path dir;
+  ServoEmulator emu{bus_for(kXm)};
+  explicit DynamixelRun(const std::string& name, int frames)
+      : dir(std::filesystem::temp_directory_path() / ("ijpf_" + name + "_" + std::to_string(::getpid()))) {
+    write_twin_frames(dir / "frames", frames);
+    emu.start();
+  }
+  ~DynamixelRun() { std::filesystem::remove_all(dir); }
+  Child start(std::vector<std::string> extra) {
+    std::vector<std::string> args = {IJPF_BINARY, "run", "scenarios/heart_small.yaml", "--hal", "dynamixel", "--port", emu.path(),
+                                     "--camera", (dir / "frames" / "f_%04d.png").string(), "--calibration",
+                                     "hal/config/c920_640x480_nominal.yaml", "--set", "control.period_s=0.01", "--set",
+                                     "filter.max_iterations=2", "--set", "filter.held_out=1", "--out", (dir / "out").string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return spawn(args, log());
+  }
+  std::string log() const { return (dir / "run.log").string(); }
+  std::string out(const std::string& f) const { return (dir / "out" / f).string(); }
+  void expect_torque_off() {
+    for (const auto& sv : emu.servos()) EXPECT_FALSE(sv.torque) << "servo " << sv.id;
+  }
+};
+
+const std::vector<std::string> kPathAnyway = {"--set", "control.require_converged=false", "--set", "control.abort_mm=100"};
+
+TEST(CommandLine, SigintDuringTheDynamixelPathKeepsWhatWasDone) {
+  DynamixelRun run("dxl_sigint", 80);
+  Child c = run.start(kPathAnyway);
+  ASSERT_TRUE(log_has(run.log(), "path: ", 30)) << text_of(run.log());
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // some steps (the frames last about a second)
+  ::kill(c.pid, SIGINT);
+  EXPECT_EQ(c.wait(), 130) << text_of(run.log());
+  const nlohmann::json m = read_json(run.out("metrics.json"));
+  EXPECT_EQ(m["stopped"], "SIGINT") << text_of(run.log());
+  EXPECT_EQ(m["hal"], "dynamixel");
+  const int rows = csv_rows(run.out("path.csv"));
+  std::printf("stopped after %d control steps\n", rows);
+  EXPECT_GT(rows, 2);
+  EXPECT_EQ(m["control_steps"].get<int>(), rows);
+  cv::VideoCapture video(run.out("tracking.mp4"));
+  EXPECT_TRUE(video.isOpened());
+  run.expect_torque_off();
+}
+
+TEST(CommandLine, TheCameraEndingDuringThePathKeepsWhatWasDone) {
+  DynamixelRun run("dxl_camera_end", 24);  // identification takes 4 of them, the path the rest
+  Child c = run.start(kPathAnyway);
+  EXPECT_EQ(c.wait(), 1) << text_of(run.log());
+  const nlohmann::json m = read_json(run.out("metrics.json"));
+  ASSERT_TRUE(m["stopped"].is_string()) << text_of(run.log());
+  EXPECT_NE(m["stopped"].get<std::string>().find("no frame (unplugged, or the end of a video file)"), std::string::npos) << m.dump();
+  EXPECT_GT(csv_rows(run.out("path.csv")), 5);
+  EXPECT_TRUE(cv::VideoCapture(run.out("tracking.mp4")).isOpened());
+  EXPECT_NE(text_of(run.log()).find("no frame"), std::string::npos);
+  run.expect_torque_off();
+}
+
+TEST(CommandLine, NoPathOnHardwareWithoutAConvergedEstimate) {
+  DynamixelRun run("dxl_unconverged", 20);
+  Child c = run.start({});  // two moves can never pass a convergence test over three
+  EXPECT_EQ(c.wait(), 1) << text_of(run.log());
+  const nlohmann::json m = read_json(run.out("metrics.json"));
+  EXPECT_FALSE(m["identification"]["converged"].get<bool>());
+  EXPECT_NE(m["stopped"].get<std::string>().find("did not converge"), std::string::npos) << m.dump();
+  EXPECT_EQ(m["control_steps"], 0);
+  EXPECT_EQ(csv_rows(run.out("path.csv")), 0);
+  EXPECT_FALSE(std::filesystem::exists(run.out("tracking.mp4")));
+  run.expect_torque_off();
+}
+
+// A second signal exits at once, and the handler still sends the broadcast torque-off.
+TEST(CommandLine, TwoSignalsExitAtOnceWithTorqueOff) {
+  DynamixelRun run("dxl_twice", 40);
+  Child c = run.start({"--set", "filter.max_iterations=30", "--set", "control.period_s=0.2"});
+  ASSERT_TRUE(log_has(run.log(), "move 1:", 30)) << text_of(run.log());
+  ::kill(c.pid, SIGINT);
+  ::kill(c.pid, SIGINT);
+  EXPECT_EQ(c.wait(), 130);
+  EXPECT_TRUE(wait_for([&] {
+    for (const auto& sv : run.emu.servos())
+      if (sv.torque) return false;
+    return true;
+  }, 2.0));
+}
+
+// The emulator killed under servo-check: one line that says the device went away.
+TEST(CommandLine, AServoBusThatGoesAwayIsNamed) {
+  const auto dir = std::filesystem::temp_directory_path() / ("ijpf_gone_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string link = (dir / "bus").string();
+  Child emu = spawn({IJPF_BINARY, "servo-emulator", "--link", link}, (dir / "emu.log").string());
+  ASSERT_TRUE(wait_for([&] { return std::filesystem::exists(link); }, 10)) << "no emulator";
+  const std::string log = (dir / "check.log").string();
+  Child check = spawn({IJPF_BINARY, "servo-check", "--port", link, "--cycles", "1000000", "--period", "0.01"}, log);
+  ASSERT_TRUE(log_has(log, "torque on", 10)) << text_of(log);
+  ::kill(emu.pid, SIGKILL);
+  emu.wait();
+  EXPECT_EQ(check.wait(), 1);
+  EXPECT_NE(text_of(log).find("the device went away"), std::string::npos) << text_of(log);
   std::filesystem::remove_all(dir);
 }
 

@@ -3,6 +3,8 @@
 // source tree. Every waypoint reached, metrics.json in the design doc's schema, path.csv and
 // path.png written, and tracking.mp4 readable with one frame per control step.
 #include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -127,6 +129,126 @@ TEST(Scenario, TableTwoAggregatesItsRuns) {
   const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("| Small Heart | 1/1 |"), std::string::npos) << text;
   std::filesystem::remove_all(out);
+}
+
+// A child ijpf, its stderr in a file, for the tests that signal it or race it.
+struct Child {
+  pid_t pid = -1;
+  std::string err;
+  int wait() {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+  std::string text() const {
+    std::ifstream in(err);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  }
+  // Waits (up to `seconds`) until stderr holds `what`.
+  bool await(const std::string& what, double seconds) const {
+    for (int i = 0; i < seconds * 100; ++i) {
+      if (text().find(what) != std::string::npos) return true;
+      ::usleep(10000);
+    }
+    return false;
+  }
+};
+
+Child start(const std::vector<std::string>& args, const std::string& err) {
+  Child c;
+  c.err = err;
+  c.pid = ::fork();
+  if (c.pid == 0) {
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    const int fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::dup2(fd, 2);
+    if (::chdir(IJPF_SOURCE_DIR) != 0) std::_Exit(126);
+    ::execv(argv[0], argv.data());
+    std::_Exit(127);
+  }
+  return c;
+}
+
+int video_frames(const std::string& file) {
+  cv::VideoCapture v(file);
+  if (!v.isOpened()) return -1;
+  int n = 0;
+  cv::Mat f;
+  while (v.read(f)) ++n;
+  return n;
+}
+
+int csv_rows(const std::string& file) {
+  std::ifstream in(file);
+  std::string line;
+  int n = -1;  // the header
+  while (std::getline(in, line)) ++n;
+  return n;
+}
+
+// SIGINT during the path on the twin (issue 14): the run stops at its next step, exit 130, and
+// its folder holds what was done: path.csv up to there, a finalised tracking.mp4 with a frame
+// per row, metrics.json with "stopped": "SIGINT". SIGTERM during identification: exit 143,
+// metrics.json with what identification had done and no path.
+TEST(Scenario, AStoppedRunKeepsWhatItDid) {
+  const std::string base = ::testing::TempDir() + "ijpf_stop_" + std::to_string(getpid());
+  {
+    const std::string out = base + "_path";
+    Child c = start({IJPF_BINARY, "run", "scenarios/heart_small.yaml", "--out", out}, base + "_path.err");
+    ASSERT_TRUE(c.await("path: 421 waypoints", 60)) << c.text();
+    ::usleep(1500000);
+    ::kill(c.pid, SIGINT);
+    EXPECT_EQ(c.wait(), 130) << c.text();
+    EXPECT_NE(c.text().find("stopped by SIGINT: torque off"), std::string::npos) << c.text();
+    const nlohmann::json m = read_json(out + "/metrics.json");
+    EXPECT_EQ(m["stopped"], "SIGINT");
+    const int rows = csv_rows(out + "/path.csv");
+    EXPECT_GT(rows, 3);
+    EXPECT_EQ(m["control_steps"].get<int>(), rows);
+    EXPECT_LT(m["waypoints_reached"].get<int>(), 421);
+    EXPECT_EQ(video_frames(out + "/tracking.mp4"), rows);
+    EXPECT_TRUE(std::filesystem::exists(out + "/path.png"));
+    for (const auto& e : std::filesystem::directory_iterator(out))
+      EXPECT_EQ(e.path().filename().string().rfind(".partial", 0), std::string::npos) << e.path();
+    std::filesystem::remove_all(out);
+  }
+  {
+    const std::string out = base + "_identify";
+    Child c = start({IJPF_BINARY, "run", "scenarios/heart_small.yaml", "--out", out}, base + "_identify.err");
+    ASSERT_TRUE(c.await("move 2:", 60)) << c.text();
+    ::kill(c.pid, SIGTERM);
+    EXPECT_EQ(c.wait(), 143) << c.text();
+    const nlohmann::json m = read_json(out + "/metrics.json");
+    EXPECT_EQ(m["stopped"], "SIGTERM");
+    EXPECT_GE(m["identification"]["iterations"].get<int>(), 2);
+    EXPECT_EQ(m["waypoints_reached"], 0);
+    EXPECT_EQ(m["waypoints_total"], 421);
+    EXPECT_TRUE(m["path_error_mm"]["mean"].is_null());
+    EXPECT_FALSE(std::filesystem::exists(out + "/tracking.mp4"));  // no path, no video
+    std::filesystem::remove_all(out);
+  }
+  std::filesystem::remove(base + "_path.err");
+  std::filesystem::remove(base + "_identify.err");
+}
+
+// Two runs into one folder at once: the second is refused at once (exit 2, the holder's PID),
+// the first finishes undisturbed.
+TEST(Scenario, ASecondRunIntoABusyFolderIsRefused) {
+  const std::string out = ::testing::TempDir() + "ijpf_busy_" + std::to_string(getpid());
+  Child first = start({IJPF_BINARY, "identify", "scenarios/heart_small.yaml", "--out", out}, out + "_1.err");
+  ASSERT_TRUE(first.await("configuring", 30)) << first.text();
+  Child second = start({IJPF_BINARY, "identify", "scenarios/heart_small.yaml", "--seed", "2", "--out", out}, out + "_2.err");
+  EXPECT_EQ(second.wait(), 2);
+  EXPECT_NE(second.text().find("in use by another run (PID " + std::to_string(first.pid) + ")"), std::string::npos) << second.text();
+  EXPECT_EQ(first.wait(), 0) << first.text();
+  EXPECT_EQ(read_json(out + "/jinv.json")["seed"], 1);
+  std::filesystem::remove_all(out);
+  std::filesystem::remove(out + "_1.err");
+  std::filesystem::remove(out + "_2.err");
 }
 
 }  // namespace

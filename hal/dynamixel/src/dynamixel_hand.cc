@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "ijpf/hal/stop.h"
+
 namespace ijpf::dynamixel {
 namespace {
 using hal::Status;
@@ -226,6 +228,10 @@ hal::Status DynamixelHand::activate() {
     for (const Status& st : sts)
       if (!st.ok()) return st.code == Code::kHardwareError ? fail_hardware(st) : fail(st);
   }
+  // Should a second stop signal end the process before deactivate(), its handler still sends
+  // this broadcast torque-off.
+  const Bytes off = dynamixel::write(bus_->protocol(), kBroadcastId, torque, {0});
+  hal::arm_emergency_write(port_->native_handle(), off.data(), off.size());
   for (std::uint8_t id : all_ids())
     if (Status st = bus_->write(id, torque, {1}); !st.ok()) return st.code == Code::kHardwareError ? fail_hardware(st) : fail(st);
   active_ = true;
@@ -242,6 +248,7 @@ hal::Status DynamixelHand::deactivate() {
   // Each servo by name (so a refusal is seen), then a broadcast in case one of those was lost.
   for (std::uint8_t id : all_ids()) bus_->write(id, model_->torque_enable.address, {0});
   bus_->broadcast_torque_off(model_->torque_enable.address);
+  hal::disarm_emergency_write();
   active_ = false;
   latched_ = Status::Ok();
   return Status::Ok();

@@ -30,6 +30,10 @@ const std::vector<Rate>& rates() {
 }
 
 std::string sys_error(const std::string& what, const std::string& path) {
+  // EIO / ENXIO on a tty whose other end is gone: say so, not only errno's words.
+  if (errno == EIO || errno == ENXIO)
+    return path + ": the device went away (unplugged, or the program serving this pty stopped): " + what + ": " +
+           std::strerror(errno);
   return path + ": " + what + ": " + std::strerror(errno);
 }
 

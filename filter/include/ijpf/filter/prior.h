@@ -34,8 +34,12 @@ struct Prior {
   int pose_dims() const { return static_cast<int>(mean.cols()); }
 };
 
-// Throws PriorError naming `source` when shapes disagree, a value is not finite or a std <= 0,
-// pose_dims is not 3 or 6, or the actuator names do not match the rows.
+// The largest mean or std a prior entry may have (actuator rad per POM m, or per rad).
+constexpr double kMaxPriorEntry = 1e6;
+
+// Throws PriorError naming `source` when shapes disagree, a value is not finite, a std <= 0, an
+// entry exceeds kMaxPriorEntry, pose_dims is not 3 or 6, or the actuator names do not match the
+// rows.
 void validate_prior(const Prior& prior, const std::string& source);
 
 // Reads and validates a prior file; every error names the file and the field.

@@ -52,7 +52,10 @@ RunReport run_experiment(const Scenario& scenario, const RunOptions& options);
 std::unique_ptr<filter::Estimator> make_estimator(const Scenario& scenario, const filter::Prior& prior);
 // The tracker of the object's tag on the hand's camera (position only for a 3-D estimator).
 std::unique_ptr<hal::TagTracker> make_tracker(const hal::Hand& hand, const sim::ObjectModel& object, int pose_dims);
-// The scenario's path, resampled at its spacing, with its defining points.
+// The scenario's path, resampled at its spacing, with its defining points. Throws ScenarioError
+// for a path wider than kMaxPathExtentMm or of more than kMaxWaypoints waypoints.
+constexpr double kMaxPathExtentMm = 100;
+constexpr int kMaxWaypoints = 200000;
 Shape shape_of(const Scenario& scenario);
 IdentifySettings identify_settings(const Scenario& scenario);
 FollowSettings follow_settings(const Scenario& scenario);

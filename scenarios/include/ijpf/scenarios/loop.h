@@ -27,6 +27,7 @@ enum class StageStatus {
   kSlipped,    // the POM left the goal path by more than the abort distance
   kHandError,  // the backend failed to read or write (a servo, the camera)
   kStopped,    // SIGINT or SIGTERM asked the loop to stop
+  kNotConverged,  // identification ended unconverged and the path needs a converged estimate
 };
 const char* to_string(StageStatus s);
 
@@ -35,6 +36,9 @@ struct Outcome {
   std::string message;
   bool ok() const { return status == StageStatus::kOk; }
 };
+// What metrics.json's `stopped` says of an outcome: the signal's name for a stop request
+// ("SIGINT"), else the message; "" for kOk.
+std::string stopped_text(const Outcome& o);
 
 // One sample of the loop: the hand's reading, its camera frame and what the tracker saw.
 struct Sample {
@@ -59,6 +63,7 @@ struct Identification {
   Eigen::MatrixXd jinv;      // actuator rad per POM m: the estimate Algorithm 2 uses
   Eigen::MatrixXd spread;    // element-wise std of the belief
   int iterations = 0;        // moves the estimator used
+  int rejected_moves = 0;    // moves it could not use (its status: degenerate weights, bad input)
   bool converged = false;
   std::vector<filter::Move> used, held;
   double held_out_error = std::numeric_limits<double>::quiet_NaN();  // relative; NaN: none held
@@ -136,7 +141,7 @@ struct IdentifySettings {
   double explore_rad = 0.03;    // each actuator's goal uniform in +-this of where it began
   double min_move_ratio = 1.4;  // a move shorter than this * explore_rad is drawn again
   int settle_periods = 2;       // control periods each goal is held after the move
-  int max_iterations = 30;      // moves given to the estimator at most
+  int max_iterations = 30;      // moves given to the estimator at most (used or not)
   int held_out = 3;             // further moves kept back to measure the estimate
   int max_lost_moves = 20;      // moves with the tag lost before identification gives up
 };
@@ -144,7 +149,9 @@ struct IdentifySettings {
 // Algorithm 1 through the HAL, from wherever the hand is: each move sends every actuator to a
 // random goal within +-explore_rad of the start (drawn from `rng`), holds it settle_periods,
 // samples the POM and gives the move the encoders saw and the POM change to the estimator, until
-// it converges or max_iterations; then held_out more moves. Takes the first sample itself.
+// it converges or max_iterations moves were given (a move the estimator cannot use counts too);
+// then held_out more moves. Takes the first sample itself. The observers hear on_identified
+// however it ended (see the outcome).
 Identification identify(HandLoop& loop, filter::Estimator& estimator, filter::Rng& rng,
                         const IdentifySettings& settings);
 

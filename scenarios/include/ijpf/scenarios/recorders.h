@@ -4,6 +4,7 @@
 // a rename, so a folder holds whole files only.
 #pragma once
 
+#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -22,19 +23,25 @@ class VideoFile;
 
 namespace ijpf::scenarios {
 
-// Progress for a person: each identification move, the estimate, tag losses and the stop reason.
+// Progress for a person: each identification move, the estimate, the path's waypoints done
+// (a line every `period_s` at most), tag losses and the stop reason.
 class ProgressPrinter : public Observer {
  public:
-  explicit ProgressPrinter(std::FILE* out) : out_(out) {}
+  explicit ProgressPrinter(std::FILE* out, double period_s = 5.0) : out_(out), period_s_(period_s) {}
   void on_explore(const ExploreRecord& r) override;
   void on_identified(const Identification& id) override;
+  void on_path_start(const PathPlan& plan) override;
   void on_step(const StepRecord& r) override;
   void on_path_end(const FollowResult& r) override;
 
  private:
   void say(const std::string& line) const;
+  void on_tag(const StepRecord& r);
   std::FILE* out_;
+  double period_s_;
   std::string lost_reason_;
+  int total_ = 0, approach_ = 0;
+  std::chrono::steady_clock::time_point last_;
 };
 
 // path.csv: one line per control step (time, goal, tracked and true POM in mm, actuator goals,
@@ -96,6 +103,7 @@ struct RunInfo {
   std::string hal;
   int particles = 0;            // 0 for an estimator without particles
   double waypoint_spacing_mm = 0;
+  int waypoints_total = 0;      // the shape's (also when the path never starts)
   nlohmann::json grasp;         // what the seed drew for the twin's grasp (to_json(GraspDraw)); null on hardware
 };
 

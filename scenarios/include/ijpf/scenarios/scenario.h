@@ -50,6 +50,7 @@ struct Scenario {
   double abort_mm = 5.0;       // stop when the POM is this far from the goal path
   double grip_floor_nm = 0.2;  // grip guard (FollowerSettings::grip_floor): off at 0
   double grip_gain = 0.05;     // rad per N m
+  bool require_converged = true;  // the path only after identification converged (else: stopped, exit 1)
 
   // path
   std::string path_kind;       // text, heart, star, brush, csv
@@ -83,6 +84,10 @@ struct Scenario {
   double mass_frac = 0.10;          // object mass, x (1 +- this)
   double servo_offset_counts = 2.0; // each finger servo's zero offset, +- encoder counts
 };
+
+// A seed: a whole number from 0 to 2^64 - 1, in decimal digits; anything else (a sign, a point,
+// an exponent, a number too big) is a ScenarioError saying what was expected and what it got.
+std::uint64_t parse_uint64(const std::string& text);
 
 // Reads and validates; `sets` are "key=value" overrides (key with dots: filter.particles),
 // applied before validation. Names no file but the scenario itself: see resolve_files().

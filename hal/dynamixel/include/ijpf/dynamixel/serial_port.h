@@ -33,6 +33,7 @@ class SerialPort {
 
   const std::string& path() const { return path_; }
   int baud() const { return baud_; }
+  int native_handle() const { return fd_; }  // for hal::arm_emergency_write
 
   // Writes everything (waits until the adapter has taken it). Throws SerialError.
   void write(const std::uint8_t* data, std::size_t size);
