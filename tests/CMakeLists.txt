@@ -98,3 +98,12 @@ target_link_libraries(ijpf_dynamixel_tests PRIVATE ijpf::dynamixel ijpf::sim ijp
                                                    GTest::gtest_main ijpf_options)
 add_dependencies(ijpf_dynamixel_tests ijpf)
 gtest_discover_tests(ijpf_dynamixel_tests PROPERTIES LABELS dynamixel DISCOVERY_TIMEOUT 60)
+
+# The fuzz targets' corpora (seeds and the regressions fuzzing found), replayed through each
+# target without libFuzzer (unit): tests/fuzz/replay_main.cc.
+foreach(t dynamixel_parser dynamixel_bus scenario hardware prior urdf calibration csv_path)
+  add_executable(replay_${t} fuzz/${t}_fuzz.cc fuzz/replay_main.cc)
+  target_link_libraries(replay_${t} PRIVATE ijpf::scenarios ijpf_options)
+  add_test(NAME fuzz_corpus.${t} COMMAND replay_${t} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${t})
+  set_tests_properties(fuzz_corpus.${t} PROPERTIES LABELS unit)
+endforeach()

@@ -196,10 +196,16 @@ Path csv_path(const std::string& file) {
       for (char ch : line) names = names && (std::isalpha(static_cast<unsigned char>(ch)) || ch == '_' || ch == ',' || ch == ' ');
       if (names) continue;
     }
-    if (!numeric || values.size() < 2 || values.size() > 3)
-      throw PathError(file + ":" + std::to_string(number) + ": expected x,y[,z] in mm; got '" +
-                      (line.size() > 60 ? line.substr(0, 60) + "..." : line) + "'");
+    if (!numeric || values.size() < 2 || values.size() > 3) {
+      std::string shown = line.size() > 60 ? line.substr(0, 60) + "..." : line;
+      for (char& ch : shown)
+        if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) ch = '?';  // one line, printable
+      throw PathError(file + ":" + std::to_string(number) + ": expected x,y[,z] in mm; got '" + shown + "'");
+    }
     if (path.size() >= 200000) throw PathError(file + ": more than 200000 waypoints");
+    for (double v : values)
+      if (std::abs(v) > 1e6)
+        throw PathError(file + ":" + std::to_string(number) + ": a coordinate beyond 1e6 mm");
     path.emplace_back(values[0] * 1e-3, values[1] * 1e-3, values.size() == 3 ? values[2] * 1e-3 : 0.0);
   }
   if (path.size() < 2) throw PathError(file + ": a path needs at least two waypoints");

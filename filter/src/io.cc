@@ -27,4 +27,23 @@ void write_file_atomically(const std::string& path, const std::string& contents)
   }
 }
 
+std::string one_line(const std::string& m) {
+  std::string out;
+  out.reserve(m.size());
+  for (const char ch : m) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '\n') out += "\\n";
+    else if (c == '\r') out += "\\r";
+    else if (c == '\t') out += ' ';
+    else if (c < 0x20 || c == 0x7f) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", c);
+      out += hex;
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
 }  // namespace ijpf::filter

@@ -60,6 +60,8 @@ Eigen::MatrixXd read_matrix(const json& doc, const char* field, int rows, int co
 
 }  // namespace
 
+PriorError::PriorError(const std::string& message) : std::runtime_error(one_line(message)) {}
+
 void validate_prior(const Prior& p, const std::string& source) {
   const int rows = static_cast<int>(p.mean.rows()), cols = static_cast<int>(p.mean.cols());
   if (rows < 1) fail(source, "mean", "expected at least one actuator row");

@@ -2,8 +2,11 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <opencv2/core.hpp>
 #include <stdexcept>
+#include <string>
 
 namespace ijpf::hal {
 
@@ -44,11 +47,27 @@ std::string one_line(std::string m) {
 
 CameraIntrinsics load_calibration(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw std::invalid_argument(path + ": no such calibration file");
+  // A calibration file is a small text file. OpenCV 4.6's parsers are not safe on anything else
+  // (a NUL byte in an XML file crashed FileStorage::open: found by fuzz_calibration), so they
+  // are given text only.
+  {
+    std::ifstream in(path, std::ios::binary);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (text.size() > (1u << 20)) throw std::invalid_argument(path + ": not an OpenCV calibration file (over 1 MB)");
+    for (std::size_t i = 0; i < text.size(); ++i) {
+      const auto c = static_cast<unsigned char>(text[i]);
+      if ((c < 0x20 && c != '\n' && c != '\r' && c != '\t') || c == 0x7f)
+        throw std::invalid_argument(path + ": not an OpenCV calibration file (a control character at byte " +
+                                    std::to_string(i + 1) + ": not text)");
+    }
+  }
   cv::FileStorage fs;
   try {
     fs.open(path, cv::FileStorage::READ);
   } catch (const cv::Exception& e) {
     throw std::invalid_argument(path + ": not an OpenCV calibration file (" + one_line(e.msg) + ")");
+  } catch (const std::exception& e) {  // OpenCV's parser lets some of the standard library's through
+    throw std::invalid_argument(path + ": not an OpenCV calibration file (" + one_line(e.what()) + ")");
   }
   if (!fs.isOpened()) throw std::invalid_argument(path + ": not an OpenCV calibration file");
   // Two layouts: calibration.cpp's sample (camera_matrix, distortion_coefficients,
@@ -58,6 +77,14 @@ CameraIntrinsics load_calibration(const std::string& path) {
     cv::FileNode n = fs[key];
     if (n.empty()) n = fs[other];
     if (n.empty()) throw std::invalid_argument(path + ": " + key + ": missing");
+    // A matrix says its size before OpenCV allocates it: a calibration has a 3 x 3 and at most
+    // 14 coefficients, not the gigabytes a corrupt file can declare.
+    if (n.isMap() && !n["rows"].empty()) {
+      const double rows = n["rows"].real(), cols = n["cols"].real();
+      if (!(rows >= 0 && cols >= 0 && rows * cols <= 64))
+        throw std::invalid_argument(path + ": " + key + ": a matrix of " + std::to_string(rows) + " x " + std::to_string(cols) +
+                                    "; expected 3 x 3, or up to 14 coefficients");
+    }
     return n;
   };
   CameraIntrinsics c;
@@ -77,6 +104,10 @@ CameraIntrinsics load_calibration(const std::string& path) {
     need("distortion_coefficients", "dist_coeffs") >> d;
   } catch (const cv::Exception& e) {
     throw std::invalid_argument(path + ": unreadable entry (" + one_line(e.msg) + ")");
+  } catch (const std::invalid_argument&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(path + ": unreadable entry (" + one_line(e.what()) + ")");
   }
   if (k.rows != 3 || k.cols != 3) throw std::invalid_argument(path + ": camera_matrix: expected 3 x 3");
   k.convertTo(k, CV_64F);

@@ -25,5 +25,7 @@ void add_servo(CLI::App& app, Run* run);
 void add_bench_dynamixel(CLI::App& bench, Run* run);
 // `ijpf bench table2`: Table II over held-out seeds, both settings.
 void add_bench_table2(CLI::App& bench, Run* run);
+// `ijpf bench soak`: one scenario again and again in one process, memory and open files.
+void add_bench_soak(CLI::App& bench, Run* run);
 
 }  // namespace ijpf::cli

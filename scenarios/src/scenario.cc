@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "ijpf/filter/io.h"
 #include "yaml_reader.h"
 
 namespace ijpf::scenarios {
@@ -109,6 +110,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   if (s.path_kind == "heart" && s.width_mm == 0) s.width_mm = s.height_mm;
   return s;
 }
+
+ScenarioError::ScenarioError(const std::string& message) : std::runtime_error(filter::one_line(message)) {}
 
 std::uint64_t parse_uint64(const std::string& text) {
   const std::string expected = "expected a whole number from 0 to 18446744073709551615; got '" + text + "'";

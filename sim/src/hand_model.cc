@@ -1,4 +1,6 @@
 #include "ijpf/sim/hand_model.h"
+
+#include "ijpf/filter/io.h"
 #include "ijpf/sim/object_model.h"
 
 #include <console_bridge/console.h>
@@ -14,6 +16,9 @@
 #include <urdf_parser/urdf_parser.h>
 
 namespace ijpf::sim {
+
+HandModelError::HandModelError(const std::string& message) : std::runtime_error(filter::one_line(message)) {}
+
 namespace {
 
 [[noreturn]] void fail(const std::string& file, const std::string& element,

@@ -28,7 +28,7 @@ constexpr std::uint8_t kV1HardwareBits = 0x01 | 0x04 | 0x20;
 
 }  // namespace
 
-Bus::Bus(SerialPort* port, Protocol protocol, BusSettings settings)
+Bus::Bus(ByteLink* port, Protocol protocol, BusSettings settings)
     : port_(port), protocol_(protocol), settings_(settings), parser_(protocol) {}
 
 void Bus::drain() {

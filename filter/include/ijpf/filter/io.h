@@ -10,4 +10,8 @@ namespace ijpf::filter {
 // std::runtime_error naming the path on failure (and removes the temporary file).
 void write_file_atomically(const std::string& path, const std::string& contents);
 
+// A message for one line: newlines, tabs and other control characters that came in with the
+// text it quotes (a key, a value, a parser's error) written as escapes (\n, \x01).
+std::string one_line(const std::string& message);
+
 }  // namespace ijpf::filter

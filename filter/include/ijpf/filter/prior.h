@@ -14,7 +14,7 @@ namespace ijpf::filter {
 // on one line.
 class PriorError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit PriorError(const std::string& message);  // made one line (io.h, one_line)
 };
 
 struct Prior {

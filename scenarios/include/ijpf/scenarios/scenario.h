@@ -12,7 +12,7 @@ namespace ijpf::scenarios {
 
 class ScenarioError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit ScenarioError(const std::string& message);  // made one line (filter/io.h, one_line)
 };
 
 struct Scenario {

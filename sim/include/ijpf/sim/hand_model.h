@@ -12,7 +12,7 @@ namespace ijpf::sim {
 // A malformed hand description: one line naming the file, the element and what was expected.
 class HandModelError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit HandModelError(const std::string& message);  // made one line (filter/io.h, one_line)
 };
 
 struct CollisionShape {

@@ -34,7 +34,7 @@ struct BusCounters {
 
 class Bus {
  public:
-  Bus(SerialPort* port, Protocol protocol, BusSettings settings);
+  Bus(ByteLink* port, Protocol protocol, BusSettings settings);
 
   Protocol protocol() const { return protocol_; }
   const std::string& port_name() const { return port_->path(); }
@@ -65,7 +65,7 @@ class Bus {
                       const std::string& what);
   void drain();
 
-  SerialPort* port_;
+  ByteLink* port_;
   Protocol protocol_;
   BusSettings settings_;
   Parser parser_;

@@ -23,25 +23,36 @@ std::string supported_bauds_text();
 // termios's speed_t constant for a baud (B57600, ...); 0 if it has none.
 unsigned int termios_speed(int baud);
 
-class SerialPort {
+// What a bus needs of its wire: frames out, bytes in with a timeout, stale bytes dropped. The
+// serial port is the one for hardware; tests and the fuzzer script their own.
+class ByteLink {
+ public:
+  virtual ~ByteLink() = default;
+  virtual const std::string& path() const = 0;  // for messages
+  // Writes everything (waits until the adapter has taken it). Throws SerialError.
+  virtual void write(const std::uint8_t* data, std::size_t size) = 0;
+  // Reads what is there, waiting at most timeout_s for the first byte; returns the count (0 on
+  // timeout). Throws SerialError if the device went away.
+  virtual std::size_t read(std::uint8_t* data, std::size_t capacity, double timeout_s) = 0;
+  // Drops unread input (stale replies) and unsent output.
+  virtual void flush() = 0;
+};
+
+class SerialPort : public ByteLink {
  public:
   // Throws SerialError naming the port: no such device, busy, not a tty, or an unsupported baud.
   SerialPort(std::string path, int baud);
-  ~SerialPort();
+  ~SerialPort() override;
   SerialPort(const SerialPort&) = delete;
   SerialPort& operator=(const SerialPort&) = delete;
 
-  const std::string& path() const { return path_; }
+  const std::string& path() const override { return path_; }
   int baud() const { return baud_; }
   int native_handle() const { return fd_; }  // for hal::arm_emergency_write
 
-  // Writes everything (waits until the adapter has taken it). Throws SerialError.
-  void write(const std::uint8_t* data, std::size_t size);
-  // Reads what is there, waiting at most timeout_s for the first byte; returns the count (0 on
-  // timeout). Throws SerialError if the device went away.
-  std::size_t read(std::uint8_t* data, std::size_t capacity, double timeout_s);
-  // Drops unread input (stale replies) and unsent output.
-  void flush();
+  void write(const std::uint8_t* data, std::size_t size) override;
+  std::size_t read(std::uint8_t* data, std::size_t capacity, double timeout_s) override;
+  void flush() override;
 
  private:
   std::string path_;

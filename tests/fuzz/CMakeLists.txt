@@ -1,0 +1,21 @@
+# libFuzzer targets (IJPF_FUZZ=ON, clang): every parser of outside input, instrumented with
+# AddressSanitizer and UBSan along with the project's libraries. scripts/fuzz builds and runs
+# them (seed corpora in corpus/<target>/).
+set(IJPF_FUZZ_TARGETS dynamixel_parser dynamixel_bus scenario hardware prior urdf calibration csv_path)
+set(libs_dynamixel_parser ijpf::dynamixel)
+set(libs_dynamixel_bus ijpf::dynamixel)
+set(libs_scenario ijpf::scenarios)
+set(libs_hardware ijpf::scenarios)
+set(libs_prior ijpf::filter)
+set(libs_urdf ijpf::sim)
+set(libs_calibration ijpf::hal)
+set(libs_csv_path ijpf::control)
+foreach(t IN LISTS IJPF_FUZZ_TARGETS)
+  add_executable(fuzz_${t} ${t}_fuzz.cc)
+  target_link_libraries(fuzz_${t} PRIVATE ${libs_${t}} ijpf_options)
+  target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+endforeach()
+add_custom_target(fuzz_targets)
+foreach(t IN LISTS IJPF_FUZZ_TARGETS)
+  add_dependencies(fuzz_targets fuzz_${t})
+endforeach()

@@ -1,0 +1,30 @@
+<?xml version="1.0"?>
+<!-- Blue prism (paper, hearts; size not given): a 35 x 35 x 50 mm square prism [EST].
+     Object frame: origin at the centre, z pointing away from the palm when held; the AprilTag is
+     on the face toward the palm. Mass and friction [EST]: 3D-printed plastic. -->
+<robot name="blue_prism" xmlns:ijpf="https://github.com/ijpf/ijpf/hand-description">
+  <!-- Colour for rendering (URDF material; [EST] from the paper's photographs). -->
+  <material name="blue"><color rgba="0.15 0.35 0.80 1"/></material>
+  <link name="blue_prism">
+    <inertial>
+      <origin xyz="0 0 0"/>
+      <mass value="0.03"/>
+      <inertia ixx="9.3125e-06" ixy="0" ixz="0" iyy="9.3125e-06" iyz="0" izz="6.1250e-06"/>
+    </inertial>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.035 0.035 0.05"/></geometry>
+    </collision>
+  </link>
+  <!-- Torsional friction [EST] 0.3 mm: a hard plastic patch of about 0.4 mm radius (2/3 mu a).
+       Higher values (2 mm) made the grasp stick and slip: Jacobians from +-0.01 and +-0.02 rad
+       moves differed by 25 to 60% (twin sweep 2026-12-13). -->
+  <!-- Friction [EST] 2.2 against the pads (Bullet multiplies it with the pads' 1.0): the Model
+       O's fingertip pads are soft cast rubber on printed plastic. At 1.2 the grasps held still
+       but broke after 2 to 5 mm of travel under Algorithm 2 (a 5.4 mm heart: 31 of 121 waypoints);
+       at 2.2 the heart completes (twin sweep 2026-12-14). -->
+  <ijpf:contact friction="2.2" spinning_friction="0.0003"/>
+  <!-- Tag frame as the AprilTag library reports it: x right, y down, z into the tag (here the
+       object's own axes); the POM is the tag centre unless pom_xyz says otherwise. -->
+  <ijpf:pom tag_family="tag36h11" tag_id="4" tag_size="0.02" tag_xyz="0 0 -0.025" tag_rpy="0 0 0"/>
+</robot>
