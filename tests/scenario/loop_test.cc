@@ -125,6 +125,41 @@ TEST(Identify, MovesWithTheTagLostAreDrawnAgainAndTooManyStopIt) {
   EXPECT_EQ(none.iterations, 0);
 }
 
+// An estimator that can use no move (a prior no move can inform: every weight underflows):
+// identification still ends after max_iterations moves, unconverged, each move counted as
+// rejected. It used to wait for the estimator's own count, which never moved: "move 0" forever.
+class UselessEstimator : public filter::Estimator {
+ public:
+  UselessEstimator() : Estimator(3, 3, {}), jinv_(Eigen::MatrixXd::Zero(3, 3)) {}
+  const Eigen::MatrixXd& estimate() const override { return jinv_; }
+  Eigen::MatrixXd spread() const override { return Eigen::MatrixXd::Ones(3, 3); }
+  std::string name() const override { return "useless"; }
+
+ private:
+  filter::Status do_update(const Eigen::VectorXd&, const Eigen::VectorXd&, filter::StepReport*) override {
+    return filter::Status::kDegenerate;
+  }
+  Eigen::MatrixXd jinv_;
+};
+
+TEST(Identify, AnEstimatorThatUsesNoMoveStillStopsAtMaxIterations) {
+  FakeHand hand;
+  hand.activate();
+  FakeTracker tracker(hand);
+  HandLoop loop(hand, tracker);
+  UselessEstimator est;
+  filter::Rng rng(1, 2);
+  IdentifySettings s;
+  s.max_iterations = 7;
+  s.held_out = 0;
+  const Identification id = identify(loop, est, rng, s);
+  EXPECT_TRUE(id.outcome.ok());
+  EXPECT_FALSE(id.converged);
+  EXPECT_EQ(id.iterations, 0);
+  EXPECT_EQ(id.rejected_moves, 7);
+  EXPECT_EQ(hand.reads, 8);  // the first sample and one per move
+}
+
 // A square of 2 mm sides, its corners the defining points, waypoints every 0.5 mm.
 Shape square() {
   Shape shape;
