@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace ijpf::hal {
 
@@ -77,31 +78,65 @@ CameraIntrinsics load_calibration(const std::string& path) {
     cv::FileNode n = fs[key];
     if (n.empty()) n = fs[other];
     if (n.empty()) throw std::invalid_argument(path + ": " + key + ": missing");
-    // A matrix says its size before OpenCV allocates it: a calibration has a 3 x 3 and at most
-    // 14 coefficients, not the gigabytes a corrupt file can declare.
-    if (n.isMap() && !n["rows"].empty()) {
-      const double rows = n["rows"].real(), cols = n["cols"].real();
-      if (!(rows >= 0 && cols >= 0 && rows * cols <= 64))
-        throw std::invalid_argument(path + ": " + key + ": a matrix of " + std::to_string(rows) + " x " + std::to_string(cols) +
-                                    "; expected 3 x 3, or up to 14 coefficients");
-    }
     return n;
   };
+  // A matrix as OpenCV writes one (rows, cols, dt, data), read value by value. OpenCV's own
+  // reader (`node >> cv::Mat`) allocates whatever size the file declares before it reads the
+  // data: an !!opencv-nd-matrix of 10^9 values took gigabytes and stalled for seconds (found by
+  // fuzz_calibration in CI). A calibration's matrices are 2-D, 3 x 3 and up to 14 values.
+  auto matrix = [&](const char* key, const char* other, int& rows, int& cols) {
+    const cv::FileNode n = need(key, other);
+    const std::string where = path + ": " + key + ": ";
+    if (!n.isMap() || n["rows"].empty() || n["cols"].empty())
+      throw std::invalid_argument(where + "expected a 2-D matrix (rows, cols, dt, data)");
+    if (!n["rows"].isInt() || !n["cols"].isInt()) throw std::invalid_argument(where + "rows and cols must be integers");
+    rows = static_cast<int>(n["rows"]);
+    cols = static_cast<int>(n["cols"]);
+    if (rows < 0 || cols < 0 || static_cast<long long>(rows) * cols > 64)
+      throw std::invalid_argument(where + "a matrix of " + std::to_string(rows) + " x " + std::to_string(cols) +
+                                  "; expected 3 x 3, or up to 14 coefficients");
+    const cv::FileNode data = n["data"];
+    std::vector<double> values;
+    if (data.empty()) {
+      // no values: only an empty matrix (OpenCV writes a 0 x 0 one without data)
+    } else if (data.isSeq()) {
+      if (data.size() > 64) throw std::invalid_argument(where + "data: " + std::to_string(data.size()) + " values; expected " +
+                                                        std::to_string(rows * cols));
+      for (const cv::FileNode& v : data) {
+        if (!v.isInt() && !v.isReal()) throw std::invalid_argument(where + "data: value " + std::to_string(values.size() + 1) + " is not a number");
+        values.push_back(v.real());
+      }
+    } else if (data.isInt() || data.isReal()) {
+      values.push_back(data.real());
+    } else {
+      throw std::invalid_argument(where + "data: expected numbers");
+    }
+    if (values.size() != static_cast<std::size_t>(rows) * cols)
+      throw std::invalid_argument(where + "data: " + std::to_string(values.size()) + " values for a " + std::to_string(rows) +
+                                  " x " + std::to_string(cols) + " matrix");
+    return values;
+  };
   CameraIntrinsics c;
-  cv::Mat k, d;
+  std::vector<double> k, d;
+  int k_rows = 0, k_cols = 0, d_rows = 0, d_cols = 0;
   try {
     if (!fs["cameraResolution"].empty() && fs["image_width"].empty()) {
-      std::vector<int> wh;
-      fs["cameraResolution"] >> wh;
-      if (wh.size() != 2) throw std::invalid_argument(path + ": cameraResolution: expected [width, height]");
-      c.width = wh[0];
-      c.height = wh[1];
+      const cv::FileNode r = fs["cameraResolution"];
+      if (!r.isSeq() || r.size() != 2 || !r[0].isInt() || !r[1].isInt())
+        throw std::invalid_argument(path + ": cameraResolution: expected [width, height]");
+      c.width = static_cast<int>(r[0]);
+      c.height = static_cast<int>(r[1]);
     } else {
-      need("image_width", "image_width") >> c.width;
-      need("image_height", "image_height") >> c.height;
+      auto integer = [&](const char* key) {
+        const cv::FileNode n = need(key, key);
+        if (!n.isInt()) throw std::invalid_argument(path + ": " + key + ": expected an integer");
+        return static_cast<int>(n);
+      };
+      c.width = integer("image_width");
+      c.height = integer("image_height");
     }
-    need("camera_matrix", "cameraMatrix") >> k;
-    need("distortion_coefficients", "dist_coeffs") >> d;
+    k = matrix("camera_matrix", "cameraMatrix", k_rows, k_cols);
+    d = matrix("distortion_coefficients", "dist_coeffs", d_rows, d_cols);
   } catch (const cv::Exception& e) {
     throw std::invalid_argument(path + ": unreadable entry (" + one_line(e.msg) + ")");
   } catch (const std::invalid_argument&) {
@@ -109,17 +144,15 @@ CameraIntrinsics load_calibration(const std::string& path) {
   } catch (const std::exception& e) {
     throw std::invalid_argument(path + ": unreadable entry (" + one_line(e.what()) + ")");
   }
-  if (k.rows != 3 || k.cols != 3) throw std::invalid_argument(path + ": camera_matrix: expected 3 x 3");
-  k.convertTo(k, CV_64F);
-  c.fx = k.at<double>(0, 0);
-  c.fy = k.at<double>(1, 1);
-  c.cx = k.at<double>(0, 2);
-  c.cy = k.at<double>(1, 2);
+  if (k_rows != 3 || k_cols != 3) throw std::invalid_argument(path + ": camera_matrix: expected 3 x 3");
+  c.fx = k[0];
+  c.fy = k[4];
+  c.cx = k[2];
+  c.cy = k[5];
   if (!d.empty()) {
-    d.convertTo(d, CV_64F);
-    if (d.total() != 4 && d.total() != 5 && d.total() != 8 && d.total() != 12 && d.total() != 14)
+    if (d.size() != 4 && d.size() != 5 && d.size() != 8 && d.size() != 12 && d.size() != 14)
       throw std::invalid_argument(path + ": distortion_coefficients: expected 4, 5, 8, 12 or 14 values");
-    c.distortion.assign(d.begin<double>(), d.end<double>());
+    c.distortion = d;
   }
   try {
     c.validate();

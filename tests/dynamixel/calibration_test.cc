@@ -85,6 +85,23 @@ TEST_F(Calibration, ErrorsNameTheFileAndTheEntry) {
   EXPECT_EQ(message(file("b.yaml")), file("b.yaml") + ": camera_matrix: expected 3 x 3");
   std::ofstream(file("junk.yaml")) << "this: [is not: {an opencv file\n";
   EXPECT_EQ(message(file("junk.yaml")).rfind(file("junk.yaml") + ": ", 0), 0u);
+  // Matrices are read value by value, their declared size checked first: OpenCV's own reader
+  // allocated the 8 GB an n-dimensional matrix of 10^9 values declares.
+  const std::string head = "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n";
+  const std::string k = "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 494., 0., 319.5, 0., 494., 239.5, 0., 0., 1. ]\n";
+  std::ofstream(file("nd.yaml")) << head << k
+                                 << "distortion_coefficients: !!opencv-nd-matrix\n   sizes: [ 1000000000 ]\n   dt: d\n   data: [ 0., 0. ]\n";
+  EXPECT_EQ(message(file("nd.yaml")), file("nd.yaml") + ": distortion_coefficients: expected a 2-D matrix (rows, cols, dt, data)");
+  std::ofstream(file("big.yaml")) << head << k
+                                  << "distortion_coefficients: !!opencv-matrix\n   rows: 100000\n   cols: 100000\n   dt: d\n   data: [ 0. ]\n";
+  EXPECT_EQ(message(file("big.yaml")),
+            file("big.yaml") + ": distortion_coefficients: a matrix of 100000 x 100000; expected 3 x 3, or up to 14 coefficients");
+  std::ofstream(file("short.yaml")) << head << k
+                                    << "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [ 0., 0. ]\n";
+  EXPECT_EQ(message(file("short.yaml")), file("short.yaml") + ": distortion_coefficients: data: 2 values for a 1 x 5 matrix");
+  std::ofstream(file("text.yaml")) << head << k
+                                   << "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 4\n   dt: d\n   data: [ 0., 0., zero, 0. ]\n";
+  EXPECT_EQ(message(file("text.yaml")), file("text.yaml") + ": distortion_coefficients: data: value 3 is not a number");
   // Garbage OpenCV chokes on: its message, which runs over lines, comes back on one.
   for (const char* garbage : {"%YAML:1.0\n{{{{ not: [ calibration\n", "<?xml version=\"1.0\"?>\n<opencv_storage><x>\n",
                               "\x01\x02\xff\xfe binary"}) {
