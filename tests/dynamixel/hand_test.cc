@@ -31,7 +31,13 @@ const std::string kMx = std::string(IJPF_SOURCE_DIR) + "/hal/config/model_o_mx28
 const std::string kRx = std::string(IJPF_SOURCE_DIR) + "/hal/config/model_o_rx28.yaml";
 constexpr double kTwoPi = 2 * M_PI;
 
-HandConfig config_for(const std::string& file, const ServoEmulator& emu, double timeout_s = 0.05, int retries = 0) {
+// Reply timeouts in these tests: the emulator is a thread of this process, so a reply's time
+// is the time until the scheduler runs it. 0.2 s is far above that on a loaded machine (two
+// cores, both busy); at 20 to 50 ms, a clean reply came late and was refused about once in 15
+// runs of the label (issue 14). Faults cost a timeout each, so the tests keep their count small.
+constexpr double kTimeout = 0.2;
+
+HandConfig config_for(const std::string& file, const ServoEmulator& emu, double timeout_s = kTimeout, int retries = 0) {
   scenarios::HardwareOverrides o;
   o.port = emu.path();
   o.camera = "none";
@@ -154,22 +160,22 @@ INSTANTIATE_TEST_SUITE_P(ShippedHardwareFiles, Lifecycle, ::testing::Values(kXm,
   return info.param == kXm ? "xm430_protocol2" : info.param == kMx ? "mx28_protocol1" : "rx28_protocol1";
 });
 
-TEST(Faults, TenThousandCyclesWithOnePercentFaults) {
+TEST(Faults, FourThousandCyclesWithOnePercentFaults) {
   // Every read either gives exactly the positions the servos sent, or a status; every injected
   // fault shows up as a failed read; the loop goes on.
   EmulatorSettings es = bus_for(kXm);
   es.seed = 2026;
-  es.late_s = 0.075;  // 1.5 timeouts: the reply comes after the backend has given up on it
+  es.late_s = 1.5 * kTimeout;  // the reply comes after the backend has given up on it
   ServoEmulator emu(es);
   emu.start();
-  const HandConfig cfg = config_for(kXm, emu, 0.05, 0);
+  const HandConfig cfg = config_for(kXm, emu, kTimeout, 0);
   DynamixelHand hand(cfg, 0.0);
   ASSERT_TRUE(hand.configure().ok());
   ASSERT_TRUE(hand.activate().ok());
   emu.set_fault_rate(0.01);
   int failed = 0, faulted = 0, mismatched = 0, wrong = 0;
   hal::HandReading r;
-  for (int cycle = 0; cycle < 10000; ++cycle) {
+  for (int cycle = 0; cycle < 4000; ++cycle) {
     const auto f0 = emu.counters().faulted_requests;
     const hal::Status st = hand.read(&r, nullptr);
     const bool was_faulted = emu.counters().faulted_requests > f0;
@@ -190,14 +196,14 @@ TEST(Faults, TenThousandCyclesWithOnePercentFaults) {
     ASSERT_TRUE(hand.write(Eigen::Vector3d(0.2 + 0.02 * std::sin(phase), 0.2 + 0.02 * std::cos(phase), 0.2)).ok());
   }
   const EmulatorCounters ec = emu.counters();
-  std::printf("10000 cycles: %d faulted answers (%llu corrupted, %llu dropped, %llu late), %d failed reads\n", faulted,
+  std::printf("4000 cycles: %d faulted answers (%llu corrupted, %llu dropped, %llu late), %d failed reads\n", faulted,
               static_cast<unsigned long long>(ec.corrupted), static_cast<unsigned long long>(ec.dropped),
               static_cast<unsigned long long>(ec.late), failed);
   EXPECT_EQ(wrong, 0) << "a position that no servo sent was accepted";
   EXPECT_EQ(mismatched, 0) << "a faulted answer accepted, or a clean one refused";
   EXPECT_EQ(failed, faulted);
-  EXPECT_GT(faulted, 60);  // about 1% of 10000
-  EXPECT_LT(faulted, 140);
+  EXPECT_GT(faulted, 20);  // about 1% of 4000
+  EXPECT_LT(faulted, 60);
   EXPECT_GT(ec.corrupted, 0u);
   EXPECT_GT(ec.dropped, 0u);
   EXPECT_GT(ec.late, 0u);
@@ -214,7 +220,7 @@ TEST(Faults, RetriesHideOneFaultButCountIt) {
   es.fault_late = false;
   ServoEmulator emu(es);
   emu.start();
-  DynamixelHand hand(config_for(kXm, emu, 0.03, 2), 0.0);
+  DynamixelHand hand(config_for(kXm, emu, kTimeout, 2), 0.0);
   ASSERT_TRUE(hand.configure().ok());
   ASSERT_TRUE(hand.activate().ok());
   emu.set_fault_rate(0.05);
@@ -264,7 +270,7 @@ struct SetupResult {
 SetupResult configure_against(const EmulatorSettings& es) {
   ServoEmulator emu(es);
   emu.start();
-  DynamixelHand hand(config_for(kXm, emu, 0.02), 0.0);
+  DynamixelHand hand(config_for(kXm, emu, kTimeout), 0.0);
   SetupResult r{hand.configure(), emu.path(), {}};
   r.bus = emu.counters();
   return r;
