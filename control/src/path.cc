@@ -202,7 +202,7 @@ Path csv_path(const std::string& file) {
         if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) ch = '?';  // one line, printable
       throw PathError(file + ":" + std::to_string(number) + ": expected x,y[,z] in mm; got '" + shown + "'");
     }
-    if (path.size() >= 200000) throw PathError(file + ": more than 200000 waypoints");
+    if (path.size() >= kMaxWaypoints) throw PathError(file + ": more than " + std::to_string(kMaxWaypoints) + " waypoints");
     for (double v : values)
       if (std::abs(v) > 1e6)
         throw PathError(file + ":" + std::to_string(number) + ": a coordinate beyond 1e6 mm");

@@ -52,9 +52,15 @@ CameraIntrinsics load_calibration(const std::string& path) {
   // (a NUL byte in an XML file crashed FileStorage::open: found by fuzz_calibration), so they
   // are given text only.
   {
+    std::error_code ec;
+    if (std::filesystem::file_size(path, ec) > (1u << 20) && !ec)
+      throw std::invalid_argument(path + ": not an OpenCV calibration file (over 1 MB)");
     std::ifstream in(path, std::ios::binary);
-    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (text.size() > (1u << 20)) throw std::invalid_argument(path + ": not an OpenCV calibration file (over 1 MB)");
+    std::string text;
+    text.resize(1u << 20);
+    in.read(text.data(), static_cast<std::streamsize>(text.size()));
+    text.resize(static_cast<std::size_t>(in.gcount()));
+    if (in.peek() != std::char_traits<char>::eof()) throw std::invalid_argument(path + ": not an OpenCV calibration file (over 1 MB)");
     for (std::size_t i = 0; i < text.size(); ++i) {
       const auto c = static_cast<unsigned char>(text[i]);
       if ((c < 0x20 && c != '\n' && c != '\r' && c != '\t') || c == 0x7f)

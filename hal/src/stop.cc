@@ -3,41 +3,35 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <csignal>
 #include <cstring>
 
 namespace ijpf::hal {
 namespace {
 
-volatile std::sig_atomic_t g_signal = 0;
-// The emergency write: set outside the handler with the signals blocked, read inside it.
-volatile std::sig_atomic_t g_fd = -1;
+// The first stop signal. Process-directed signals can reach two threads at once, so the first is
+// decided by a compare-and-swap, not a test and a store.
+std::atomic<int> g_signal{0};
+// The emergency write. The handler may run on any thread, so the slot is published with
+// atomics (lock-free, hence async-signal-safe): the bytes are written while g_fd is -1 and
+// g_fd is stored last, with release order; the handler loads it with acquire order.
+std::atomic<int> g_fd{-1};
+std::atomic<int> g_size{0};
 std::uint8_t g_bytes[64];
-volatile std::sig_atomic_t g_size = 0;
+static_assert(std::atomic<int>::is_always_lock_free);
 
 extern "C" void on_stop_signal(int sig) {
-  if (g_signal == 0) {
-    g_signal = sig;
-    return;
-  }
+  int none = 0;
+  if (g_signal.compare_exchange_strong(none, sig)) return;
   // The second one: the last word to the hardware, then out (both async-signal-safe).
-  if (g_fd >= 0 && g_size > 0) {
-    const ssize_t n = ::write(g_fd, g_bytes, static_cast<std::size_t>(g_size));
+  const int fd = g_fd.load(std::memory_order_acquire);
+  const int size = g_size.load(std::memory_order_relaxed);
+  if (fd >= 0 && size > 0) {
+    const ssize_t n = ::write(fd, g_bytes, static_cast<std::size_t>(size));
     (void)n;
   }
   ::_exit(128 + sig);
-}
-
-// Runs `f` with SIGINT and SIGTERM blocked, so the handler never sees half an update.
-template <typename F>
-void blocked(F f) {
-  sigset_t set, old;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &set, &old);
-  f();
-  pthread_sigmask(SIG_SETMASK, &old, nullptr);
 }
 
 }  // namespace
@@ -55,7 +49,7 @@ bool stop_requested() { return g_signal != 0; }
 int stop_signal() { return g_signal; }
 
 const char* stop_signal_name() {
-  switch (g_signal) {
+  switch (g_signal.load()) {
     case SIGINT: return "SIGINT";
     case SIGTERM: return "SIGTERM";
     case 0: return "";
@@ -64,21 +58,16 @@ const char* stop_signal_name() {
 }
 
 void arm_emergency_write(int fd, const std::uint8_t* bytes, std::size_t size) {
-  blocked([&] {
-    const std::size_t n = std::min(size, sizeof g_bytes);
-    std::memcpy(g_bytes, bytes, n);
-    g_size = static_cast<std::sig_atomic_t>(n);
-    g_fd = fd;
-  });
+  g_fd.store(-1, std::memory_order_release);
+  const std::size_t n = std::min(size, sizeof g_bytes);
+  std::memcpy(g_bytes, bytes, n);
+  g_size.store(static_cast<int>(n), std::memory_order_relaxed);
+  g_fd.store(fd, std::memory_order_release);
 }
 
-void disarm_emergency_write() {
-  blocked([] {
-    g_fd = -1;
-    g_size = 0;
-  });
+void disarm_emergency_write(int fd) {
+  int armed = fd;
+  g_fd.compare_exchange_strong(armed, -1, std::memory_order_acq_rel);
 }
-
-void clear_stop_request() { g_signal = 0; }
 
 }  // namespace ijpf::hal

@@ -21,7 +21,7 @@ using scenarios::ScenarioError;
 
 struct RunOptions {
   std::string scenario;
-  std::string seed;  // text: parsed strictly (CLI11 would wrap -1 and saturate 1e23)
+  std::optional<std::string> seed;  // text: parsed strictly (CLI11 would wrap -1 and saturate 1e23)
   std::vector<std::string> sets;
   bool no_video = false;
   bool quiet = false;
@@ -32,9 +32,9 @@ struct RunOptions {
 
 int run_scenario(const RunOptions& o) {
   scenarios::Scenario sc = scenarios::load_scenario(o.scenario, o.sets);
-  if (!o.seed.empty()) {
+  if (o.seed) {
     try {
-      sc.seed = scenarios::parse_uint64(o.seed);
+      sc.seed = scenarios::parse_uint64(*o.seed);
     } catch (const ScenarioError& e) {
       throw std::invalid_argument(std::string("--seed: ") + e.what());
     }
@@ -65,7 +65,8 @@ void add_run_like(CLI::App& app, Run* run, bool identify_only) {
   c->add_option("scenario", o->scenario, "Scenario file (YAML)")->required();
   c->add_option("--hal", o->backend.hal, "Backend: sim or dynamixel")->check(CLI::IsMember({"sim", "dynamixel"}))->capture_default_str();
   c->add_option("--out", o->out, "Output folder (default runs/<scenario>-<seed>/)");
-  c->add_option("--seed", o->seed, "Seed (overrides the scenario's)");
+  c->add_option_function<std::string>(
+      "--seed", [o](const std::string& v) { o->seed = v; }, "Seed (overrides the scenario's)");
   c->add_option("--set", o->sets, "Override a scenario key: key=value (e.g. filter.particles=2000)");
   if (!identify_only) c->add_flag("--no-video", o->no_video, "Do not write tracking.mp4");
   c->add_option("--hardware", o->backend.hardware, "--hal dynamixel: the hand's hardware file (servos, bus, camera)")->capture_default_str();

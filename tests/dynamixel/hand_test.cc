@@ -367,7 +367,9 @@ struct Child {
     int status = 0;
     ::waitpid(pid, &status, 0);
     pid = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    // Killed by a signal (no handler ran): 256 + the signal, which no exit status can be, so
+    // a test that expects 130 from a handler cannot pass on a process SIGINT merely killed.
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 256 + WTERMSIG(status);
   }
 };
 
@@ -617,9 +619,18 @@ TEST(CommandLine, TwoSignalsExitAtOnceWithTorqueOff) {
   DynamixelRun run("dxl_twice", 40);
   Child c = run.start({"--set", "filter.max_iterations=30", "--set", "control.period_s=0.2"});
   ASSERT_TRUE(log_has(run.log(), "move 1:", 30)) << text_of(run.log());
+  // Two different signals, so the kernel cannot merge them into one pending signal (two
+  // SIGINTs can arrive as one, and the run then stops the ordinary way, torque off and all).
+  // Which is handled first is the kernel's choice (each may go to another thread); the exit
+  // status is 128 + the second.
   ::kill(c.pid, SIGINT);
-  ::kill(c.pid, SIGINT);
-  EXPECT_EQ(c.wait(), 130);
+  ::kill(c.pid, SIGTERM);
+  const int rc = c.wait();
+  EXPECT_TRUE(rc == 130 || rc == 143) << rc << "\n" << text_of(run.log());
+  // It exited at once: no outputs were written, and nothing but the handler's broadcast turned
+  // the torque off (the emulator keeps torque on when its host goes away).
+  EXPECT_FALSE(std::filesystem::exists(run.out("metrics.json")));
+  EXPECT_EQ(text_of(run.log()).find("what was done is in"), std::string::npos) << text_of(run.log());
   EXPECT_TRUE(wait_for([&] {
     for (const auto& sv : run.emu.servos())
       if (sv.torque) return false;

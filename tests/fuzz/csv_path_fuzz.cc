@@ -8,7 +8,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string file = ijpf::fuzz::scratch(".csv", data, size);
   try {
     const ijpf::control::Path path = ijpf::control::csv_path(file);
-    if (path.size() < 2 || path.size() > 200000) std::abort();
+    if (path.size() < 2 || path.size() > ijpf::control::kMaxWaypoints) std::abort();
     for (const auto& p : path)
       if (!p.allFinite()) std::abort();
   } catch (const ijpf::control::PathError& e) {

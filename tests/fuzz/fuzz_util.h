@@ -8,12 +8,23 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <set>
 #include <string>
 
 namespace ijpf::fuzz {
 
+// The scratch files go when the process exits normally (a crash leaves them for a look).
+struct ScratchFiles {
+  std::set<std::string> paths;
+  ~ScratchFiles() {
+    for (const std::string& p : paths) std::remove(p.c_str());
+  }
+};
+
 inline std::string scratch(const char* suffix, const std::uint8_t* data, std::size_t size) {
+  static ScratchFiles files;
   const std::string path = "/tmp/ijpf-fuzz-" + std::to_string(::getpid()) + suffix;
+  files.paths.insert(path);
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) std::abort();
   if (size) std::fwrite(data, 1, size, f);

@@ -7,8 +7,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     ijpf::scenarios::load_hardware(file);
   } catch (const ijpf::scenarios::ScenarioError& e) {
-    // A check of the configuration (not the file's text) may name the key only.
-    ijpf::fuzz::check_message(e.what(), "");
+    ijpf::fuzz::check_message(e.what(), file);
   }
   return 0;
 }

@@ -61,6 +61,9 @@ TEST_F(Hostile, SeedsAreWholeNumbersOfSixtyFourBitsOrAnError) {
   for (const char* bad : {"-1", "18446744073709551616", "1e23", "1.5", "0x10", "seven"})
     expect_one_line_error(ijpf("identify " + kHeart + " --seed " + std::string(bad) + " --out " + (dir_ / "o").string()),
                           {"--seed", "expected a whole number from 0 to 18446744073709551615", bad});
+  // Given but empty is not "not given".
+  expect_one_line_error(ijpf("identify " + kHeart + " --seed '' --out " + (dir_ / "o").string()),
+                        {"--seed", "expected a whole number from 0 to 18446744073709551615; got ''"});
   for (const char* bad : {"-1", "18446744073709551616", "9.0e15", "1.5"})
     expect_one_line_error(ijpf("identify " + kHeart + " --set seed=" + bad + " --out " + (dir_ / "o").string()),
                           {"seed", "expected a whole number from 0 to 18446744073709551615"});

@@ -138,7 +138,9 @@ struct Child {
   int wait() {
     int status = 0;
     ::waitpid(pid, &status, 0);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    // Killed by a signal (no handler ran): 256 + the signal, which no exit status can be, so
+    // a test that expects 130 from a handler cannot pass on a process SIGINT merely killed.
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 256 + WTERMSIG(status);
   }
   std::string text() const {
     std::ifstream in(err);

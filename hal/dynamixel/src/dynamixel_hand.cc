@@ -89,6 +89,7 @@ hal::Status DynamixelHand::configure() {
   configured_ = false;
   capture_.reset();
   bus_.reset();
+  if (port_) hal::disarm_emergency_write(port_->native_handle());
   port_.reset();
   try {
     port_ = std::make_unique<SerialPort>(config_.port, config_.baud);
@@ -159,6 +160,7 @@ hal::Status DynamixelHand::configure() {
 
 hal::Status DynamixelHand::fail(const hal::Status& st) {
   if (bus_) bus_->broadcast_torque_off(model_->torque_enable.address);
+  if (port_) hal::disarm_emergency_write(port_->native_handle());
   active_ = false;
   return st;
 }
@@ -177,6 +179,7 @@ hal::Status DynamixelHand::fail_hardware(const hal::Status& st) {
   }
   for (std::uint8_t id : all_ids()) bus_->write(id, model_->torque_enable.address, {0});
   bus_->broadcast_torque_off(model_->torque_enable.address);
+  hal::disarm_emergency_write(port_->native_handle());
   active_ = false;
   latched_ = Status::Error(Code::kHardwareError, (detail.empty() ? st.message : config_.port + ": " + detail) +
                                                      ": torque is off on every servo; check the load and supply, then "
@@ -248,7 +251,7 @@ hal::Status DynamixelHand::deactivate() {
   // Each servo by name (so a refusal is seen), then a broadcast in case one of those was lost.
   for (std::uint8_t id : all_ids()) bus_->write(id, model_->torque_enable.address, {0});
   bus_->broadcast_torque_off(model_->torque_enable.address);
-  hal::disarm_emergency_write();
+  hal::disarm_emergency_write(port_->native_handle());
   active_ = false;
   latched_ = Status::Ok();
   return Status::Ok();

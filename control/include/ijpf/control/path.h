@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -35,9 +36,12 @@ Path star_path(double diameter, int tips = 5, double inner_ratio = 0.4);
 // Brushing: `strokes` back-and-forth strokes `length` long along x, each pass `pitch` further
 // along y (m).
 Path brush_path(double length, double pitch, int strokes);
+// The most waypoints a path may have, as given (a CSV file) and as resampled for a run.
+constexpr std::size_t kMaxWaypoints = 200000;
+
 // A path from a CSV file: one waypoint per line, x,y[,z] in millimetres relative to the start;
 // blank lines and lines starting with '#' skipped; a header line of names allowed first.
-// Throws PathError naming the file and line.
+// Throws PathError naming the file and line, also for more than kMaxWaypoints waypoints.
 Path csv_path(const std::string& file);
 
 // Moves the path so its first waypoint is the origin.

@@ -17,9 +17,9 @@ const char* stop_signal_name();
 int stop_signal();
 
 // What the second signal writes before it exits: up to 64 bytes to a file descriptor (a serial
-// port), copied now. One at a time; disarm when the port closes. For tests: clear the request.
+// port), copied now. One at a time. Disarm before the descriptor is closed (its number is
+// reused by the next file opened); disarming a descriptor that is not the armed one does nothing.
 void arm_emergency_write(int fd, const std::uint8_t* bytes, std::size_t size);
-void disarm_emergency_write();
-void clear_stop_request();
+void disarm_emergency_write(int fd);
 
 }  // namespace ijpf::hal

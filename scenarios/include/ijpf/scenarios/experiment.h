@@ -55,7 +55,7 @@ std::unique_ptr<hal::TagTracker> make_tracker(const hal::Hand& hand, const sim::
 // The scenario's path, resampled at its spacing, with its defining points. Throws ScenarioError
 // for a path wider than kMaxPathExtentMm or of more than kMaxWaypoints waypoints.
 constexpr double kMaxPathExtentMm = 100;
-constexpr int kMaxWaypoints = 200000;
+using control::kMaxWaypoints;
 Shape shape_of(const Scenario& scenario);
 IdentifySettings identify_settings(const Scenario& scenario);
 FollowSettings follow_settings(const Scenario& scenario);
