@@ -243,8 +243,12 @@ TEST(Scenario, ASecondRunIntoABusyFolderIsRefused) {
   const std::string out = ::testing::TempDir() + "ijpf_busy_" + std::to_string(getpid());
   Child first = start({IJPF_BINARY, "identify", "scenarios/heart_small.yaml", "--out", out}, out + "_1.err");
   ASSERT_TRUE(first.await("configuring", 30)) << first.text();
+  // The first is held still while the second tries (however slow the machine, it still holds
+  // the lock), then let go.
+  ::kill(first.pid, SIGSTOP);
   Child second = start({IJPF_BINARY, "identify", "scenarios/heart_small.yaml", "--seed", "2", "--out", out}, out + "_2.err");
   EXPECT_EQ(second.wait(), 2);
+  ::kill(first.pid, SIGCONT);
   EXPECT_NE(second.text().find("in use by another run (PID " + std::to_string(first.pid) + ")"), std::string::npos) << second.text();
   EXPECT_EQ(first.wait(), 0) << first.text();
   EXPECT_EQ(read_json(out + "/jinv.json")["seed"], 1);
