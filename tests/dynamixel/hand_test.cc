@@ -573,7 +573,9 @@ TEST(CommandLine, SigintDuringTheDynamixelPathKeepsWhatWasDone) {
   DynamixelRun run("dxl_sigint", 80);
   Child c = run.start(kPathAnyway);
   ASSERT_TRUE(log_has(run.log(), "path: ", 30)) << text_of(run.log());
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // some steps (the frames last about a second)
+  // Some steps (the frames last about a second); how many depends on the machine (two on an
+  // AddressSanitizer build with the other core busy), so at least one.
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ::kill(c.pid, SIGINT);
   EXPECT_EQ(c.wait(), 130) << text_of(run.log());
   const nlohmann::json m = read_json(run.out("metrics.json"));
@@ -581,7 +583,7 @@ TEST(CommandLine, SigintDuringTheDynamixelPathKeepsWhatWasDone) {
   EXPECT_EQ(m["hal"], "dynamixel");
   const int rows = csv_rows(run.out("path.csv"));
   std::printf("stopped after %d control steps\n", rows);
-  EXPECT_GT(rows, 2);
+  EXPECT_GE(rows, 1);
   EXPECT_EQ(m["control_steps"].get<int>(), rows);
   cv::VideoCapture video(run.out("tracking.mp4"));
   EXPECT_TRUE(video.isOpened());

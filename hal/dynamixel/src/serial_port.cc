@@ -29,11 +29,13 @@ const std::vector<Rate>& rates() {
   return r;
 }
 
+std::string went_away(const std::string& path, const std::string& detail) {
+  return path + ": the device went away (unplugged, or the program serving this pty stopped): " + detail;
+}
+
 std::string sys_error(const std::string& what, const std::string& path) {
   // EIO / ENXIO on a tty whose other end is gone: say so, not only errno's words.
-  if (errno == EIO || errno == ENXIO)
-    return path + ": the device went away (unplugged, or the program serving this pty stopped): " + what + ": " +
-           std::strerror(errno);
+  if (errno == EIO || errno == ENXIO) return went_away(path, what + ": " + std::strerror(errno));
   return path + ": " + what + ": " + std::strerror(errno);
 }
 
@@ -129,13 +131,17 @@ std::size_t SerialPort::read(std::uint8_t* data, std::size_t capacity, double ti
     throw SerialError(sys_error("poll", path_));
   }
   if (r == 0) return 0;
-  if (p.revents & (POLLERR | POLLNVAL)) throw SerialError(path_ + ": the device reported an error (unplugged?)");
+  if (p.revents & POLLNVAL) throw SerialError(path_ + ": the port's descriptor is not open");
+  // On an error or a hang-up the read says which (EIO when the device or the pty's other end
+  // has gone): the same message whichever of poll's flags came first.
+  const bool gone = p.revents & (POLLERR | POLLHUP);
   const ssize_t n = ::read(fd_, data, capacity);
   if (n < 0) {
-    if (errno == EAGAIN || errno == EINTR) return 0;
+    if ((errno == EAGAIN || errno == EINTR) && !gone) return 0;
+    if (errno == EAGAIN || errno == EINTR) throw SerialError(went_away(path_, "poll reported an error or a hang-up"));
     throw SerialError(sys_error("read", path_));
   }
-  if (n == 0 && (p.revents & POLLHUP)) throw SerialError(path_ + ": the other end hung up");
+  if (n == 0 && gone) throw SerialError(went_away(path_, "the other end hung up"));
   return static_cast<std::size_t>(n);
 }
 
