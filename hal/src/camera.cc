@@ -53,11 +53,11 @@ CameraIntrinsics load_calibration(const std::string& path) {
   // are given text only.
   {
     std::error_code ec;
-    if (std::filesystem::file_size(path, ec) > (1u << 20) && !ec)
-      throw std::invalid_argument(path + ": not an OpenCV calibration file (over 1 MB)");
+    const std::uintmax_t size = std::filesystem::file_size(path, ec);
+    if (!ec && size > (1u << 20)) throw std::invalid_argument(path + ": not an OpenCV calibration file (over 1 MB)");
     std::ifstream in(path, std::ios::binary);
     std::string text;
-    text.resize(1u << 20);
+    text.resize(ec ? (1u << 20) : static_cast<std::size_t>(size));
     in.read(text.data(), static_cast<std::streamsize>(text.size()));
     text.resize(static_cast<std::size_t>(in.gcount()));
     if (in.peek() != std::char_traits<char>::eof()) throw std::invalid_argument(path + ": not an OpenCV calibration file (over 1 MB)");

@@ -21,11 +21,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     while (auto packet = parser.next()) {
       ++packets;
       // A status (2.0) or any frame (1.0: the error byte sits in `instruction`) re-encodes to a
-      // frame that was on the wire. (Not a 2.0 frame whose parameters hold FF FF FD: the parser
-      // takes one that arrived without the stuffing byte too, and re-encoding would add it.)
+      // frame that was on the wire. (Not a 2.0 frame whose stuffed region, the error byte and the
+      // parameters of a status, holds FF FF FD: the parser takes one that arrived without the
+      // stuffing byte too, and re-encoding would add it. The error byte counts: FF, then
+      // parameters FF FD, was a finding of this target's own, 2026-12-17.)
       const Bytes marker = {0xFF, 0xFF, 0xFD};
-      if (p == Protocol::k2 && std::search(packet->params.begin(), packet->params.end(), marker.begin(), marker.end()) !=
-                                   packet->params.end())
+      Bytes stuffed = {packet->error};
+      stuffed.insert(stuffed.end(), packet->params.begin(), packet->params.end());
+      if (p == Protocol::k2 && std::search(stuffed.begin(), stuffed.end(), marker.begin(), marker.end()) != stuffed.end())
         continue;
       const Bytes frame = p == Protocol::k2 && packet->instruction == inst::kStatus
                               ? encode_status(p, packet->id, packet->error, packet->params)
