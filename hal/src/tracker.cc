@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -30,6 +31,7 @@ struct TagTracker::Impl {
   apriltag_detector_t* detector = nullptr;
   cv::Mat K, dist;
   std::vector<cv::Point3d> object_points;
+  std::optional<cv::Rect> last;  // the tag's corners' bounding box in the last frame it was found
 
   ~Impl() {
     if (detector) apriltag_detector_destroy(detector);
@@ -48,6 +50,8 @@ TagTracker::TagTracker(const CameraIntrinsics& camera, const TrackerSettings& s)
   if (!(s.quad_decimate >= 1.0f)) throw std::invalid_argument("tracker: quad_decimate must be >= 1");
   if (s.threads < 1) throw std::invalid_argument("tracker: threads must be >= 1");
   if (!(s.max_flip_position >= 0)) throw std::invalid_argument("tracker: max_flip_position must be >= 0 m");
+  if (!(s.search_margin >= 0) || !std::isfinite(s.search_margin))
+    throw std::invalid_argument("tracker: search_margin must be >= 0 tag widths");
   if (s.max_hamming < 0 || s.max_hamming > 2)
     throw std::invalid_argument("tracker: max_hamming must be 0, 1 or 2");
   Impl& m = *impl_;
@@ -194,7 +198,7 @@ bool resolve_flip(const TrackerSettings& s, double e1, const Eigen::Isometry3d& 
 }
 
 TrackResult TagTracker::track(const cv::Mat& image) const {
-  const Impl& m = *impl_;
+  Impl& m = *impl_;
   TrackResult r;
   if (image.empty() || image.cols != m.camera.width || image.rows != m.camera.height)
     throw std::invalid_argument("tracker: image is " + std::to_string(image.cols) + " x " +
@@ -205,21 +209,45 @@ TrackResult TagTracker::track(const cv::Mat& image) const {
   else if (image.type() == CV_8UC3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
   else throw std::invalid_argument("tracker: image must be 8-bit grey or BGR");
 
-  // Debian's libapriltag exports no image constructor: wrap our buffer.
-  image_u8_t im{grey.cols, grey.rows, static_cast<int32_t>(grey.step[0]), grey.data};
-  zarray_t* detections = apriltag_detector_detect(m.detector, &im);
+  // AprilTag on a region of the grey image (Debian's libapriltag exports no image constructor:
+  // the region of our buffer is wrapped), the tag's best detection kept, its corners in the
+  // whole image's pixels.
+  zarray_t* detections = nullptr;
   const apriltag_detection_t* best = nullptr;
-  for (int i = 0; i < zarray_size(detections); ++i) {
-    apriltag_detection_t* d = nullptr;
-    zarray_get(detections, i, &d);
-    if (d->id != m.settings.tag_id) {
-      ++r.other_tags;
-      continue;
+  cv::Point offset;
+  auto detect = [&](const cv::Rect& region) {
+    if (detections) apriltag_detections_destroy(detections);
+    best = nullptr;
+    r.other_tags = 0;
+    offset = region.tl();
+    image_u8_t im{region.width, region.height, static_cast<int32_t>(grey.step[0]),
+                  grey.data + region.y * grey.step[0] + region.x};
+    detections = apriltag_detector_detect(m.detector, &im);
+    for (int i = 0; i < zarray_size(detections); ++i) {
+      apriltag_detection_t* d = nullptr;
+      zarray_get(detections, i, &d);
+      if (d->id != m.settings.tag_id) {
+        ++r.other_tags;
+        continue;
+      }
+      if (d->hamming > m.settings.max_hamming || d->decision_margin < m.settings.min_decision_margin)
+        continue;
+      if (best == nullptr || d->decision_margin > best->decision_margin) best = d;
     }
-    if (d->hamming > m.settings.max_hamming || d->decision_margin < m.settings.min_decision_margin)
-      continue;
-    if (best == nullptr || d->decision_margin > best->decision_margin) best = d;
+  };
+  const cv::Rect whole(0, 0, grey.cols, grey.rows);
+  if (m.settings.search_near_last && m.last) {
+    // Around the last find: its box grown by the margin, the origin on AprilTag's 4-pixel
+    // threshold tiles so the region's tiles are the whole image's.
+    const cv::Rect& b = *m.last;
+    const int grow = static_cast<int>(std::ceil(m.settings.search_margin * std::max(b.width, b.height)));
+    const int x0 = std::max(0, (b.x - grow) / 4 * 4), y0 = std::max(0, (b.y - grow) / 4 * 4);
+    const cv::Rect region = cv::Rect(x0, y0, b.x + b.width + grow - x0, b.y + b.height + grow - y0) & whole;
+    if (region.width >= 16 && region.height >= 16) detect(region);
+    r.found_near_last = best != nullptr;
   }
+  if (best == nullptr) detect(whole);
+  m.last.reset();
   if (best == nullptr) {
     r.status = TrackStatus::kLost;
     r.reason = "tag " + std::to_string(m.settings.tag_id) + " not found" +
@@ -234,10 +262,14 @@ TrackResult TagTracker::track(const cv::Mat& image) const {
     // AprilTag's corner i wraps counter-clockwise from the tag's bottom left as the tag image is
     // drawn: the same order as the object points. AprilTag puts pixel centres at +0.5 (a pixel
     // covers [i, i + 1)); OpenCV at the integers.
-    pixels[i] = cv::Point2d(best->p[i][0] - 0.5, best->p[i][1] - 0.5);
+    pixels[i] = cv::Point2d(best->p[i][0] + offset.x - 0.5, best->p[i][1] + offset.y - 0.5);
     r.corners[i] = Eigen::Vector2d(pixels[i].x, pixels[i].y);
   }
   apriltag_detections_destroy(detections);
+  {
+    std::vector<cv::Point2f> c(pixels.begin(), pixels.end());
+    m.last = cv::boundingRect(c) & whole;
+  }
   if (m.settings.refine_corners) refine_corners(grey, &pixels);
   for (int i = 0; i < 4; ++i) r.corners[i] = Eigen::Vector2d(pixels[i].x, pixels[i].y);
 

@@ -27,6 +27,7 @@ struct CameraOptions {
   double pixel_noise = 2.0;
   int supersampling = 2;
   uint64_t seed = 1;
+  bool full_frame = false;  // search every frame whole (the tracker's search_near_last off)
   std::string out;
 };
 
@@ -45,13 +46,14 @@ int bench_camera(const CameraOptions& o) {
   ts.tag_id = object.tag_id;
   ts.tag_size = object.tag_size;
   ts.X_TP = object.X_TP;
+  ts.search_near_last = !o.full_frame;
   const hal::TagTracker tracker(cam, ts);
   sim::Renderer renderer(o.seed, o.supersampling);
   sim::ImageEffects fx;
   fx.pixel_noise = o.pixel_noise;
   const Eigen::Isometry3d X_PC = sim::palm_camera_pose(world);
   filter::Rng rng(o.seed);
-  std::vector<double> render_ms, track_ms;
+  std::vector<double> render_ms, track_ms, error_mm;
   int found = 0;
   using clock = std::chrono::steady_clock;
   for (int k = 0; k < o.frames; ++k) {
@@ -61,18 +63,25 @@ int bench_camera(const CameraOptions& o) {
     const auto t0 = clock::now();
     const cv::Mat img = renderer.render(sim::twin_scene(world, false), X_PC, cam, fx);
     const auto t1 = clock::now();
-    found += tracker.track(img).ok();
+    const hal::TrackResult tr = tracker.track(img);
     const auto t2 = clock::now();
+    if (tr.ok()) {
+      ++found;
+      const Eigen::Vector3d truth = (X_PC.inverse() * world.pom_pose()).translation();
+      error_mm.push_back(1e3 * (tr.X_CP.translation() - truth).norm());
+    }
     render_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     track_ms.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
     if ((k + 1) % 100 == 0 || k + 1 == o.frames)
       std::fprintf(stderr, "\rijpf bench camera: %d/%d frames", k + 1, o.frames), std::fflush(stderr);
   }
   std::fprintf(stderr, "\n");
-  auto median = [](std::vector<double> v) {
+  auto quantile = [](std::vector<double> v, double q) {
+    if (v.empty()) return std::nan("");
     std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
+    return v[std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()))];
   };
+  auto median = [&](const std::vector<double>& v) { return quantile(v, 0.5); };
   auto mean = [](const std::vector<double>& v) {
     double s = 0;
     for (double x : v) s += x;
@@ -87,6 +96,10 @@ int bench_camera(const CameraOptions& o) {
   j["pixel_noise"] = o.pixel_noise;
   j["frames"] = o.frames;
   j["tag_found"] = found;
+  j["search"] = o.full_frame ? "full frame" : "near the last find";
+  // The POM's tracked position against the twin's, over the frames the tag was found in.
+  j["pom_error_mm_median"] = std::round(median(error_mm) * 1e4) / 1e4;
+  j["pom_error_mm_p95"] = std::round(quantile(error_mm, 0.95) * 1e4) / 1e4;
   j["render_ms_mean"] = std::round(r * 1000) / 1000;
   j["render_ms_median"] = std::round(median(render_ms) * 1000) / 1000;
   j["track_ms_mean"] = std::round(t * 1000) / 1000;
@@ -111,6 +124,7 @@ void add_bench_camera(CLI::App& bench, Run* run) {
   c->add_option("--supersampling", o->supersampling, "Supersampling factor")
       ->check(CLI::Range(1, 4))->capture_default_str();
   c->add_option("--seed", o->seed, "Seed of the moves and the noise")->capture_default_str();
+  c->add_flag("--full-frame", o->full_frame, "Search every frame whole, not first around where the tag was last found");
   c->add_option("--out", o->out, "Also write the JSON here");
   c->callback([run, o] { *run = [o] { return bench_camera(*o); }; });
 }

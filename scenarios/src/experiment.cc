@@ -62,12 +62,14 @@ std::unique_ptr<filter::Estimator> make_estimator(const Scenario& sc, const filt
 
 filter::Rng exploration_rng(const Scenario& sc) { return filter::Rng(sc.seed, 0x6578706c6f7265ULL); }
 
-std::unique_ptr<hal::TagTracker> make_tracker(const hal::Hand& hand, const sim::ObjectModel& object, int pose_dims) {
+std::unique_ptr<hal::TagTracker> make_tracker(const hal::Hand& hand, const sim::ObjectModel& object, int pose_dims,
+                                              bool search_near_last) {
   hal::TrackerSettings ts;
   ts.tag_id = object.tag_id;
   ts.tag_size = object.tag_size;
   ts.X_TP = object.X_TP;
   ts.position_only = pose_dims == 3;  // the estimator and Algorithm 2 use the POM's position only
+  ts.search_near_last = search_near_last;
   return std::make_unique<hal::TagTracker>(hand.camera(), ts);
 }
 
@@ -145,7 +147,7 @@ RunReport run_experiment(const Scenario& scenario, const RunOptions& o) {
       throw ScenarioError(sc.source + ": control.grip_floor_nm: the " + hand.name() +
                           " backend reports no actuator loads; set it to 0 to run without the grip guard");
   }
-  const std::unique_ptr<hal::TagTracker> tracker = make_tracker(hand, backend.object, prior.pose_dims());
+  const std::unique_ptr<hal::TagTracker> tracker = make_tracker(hand, backend.object, prior.pose_dims(), o.search_near_last);
   const std::unique_ptr<filter::Estimator> est = make_estimator(sc, prior);
   filter::Rng rng = exploration_rng(sc);
 

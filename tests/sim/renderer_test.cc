@@ -237,5 +237,54 @@ TEST(Tracker, FlipMidpointForPositionOnlyCallers) {
   EXPECT_EQ(r.rotation_uncertainty, 0.0);
 }
 
+// Issue 15: the search around the last find. A tag moving 0.3 mm a frame, as the POM does in a
+// control step, is found in the region around its last find, at the pose the whole frame's search
+// gives (to a thousandth of a pixel); after a jump across the image, or a frame without the tag, the whole frame is searched
+// and the tag found there.
+TEST(Tracker, SearchNearTheLastFindGivesTheWholeFramesPose) {
+  const hal::CameraIntrinsics cam;
+  hal::TrackerSettings near, whole;
+  near.tag_id = whole.tag_id = 3;
+  near.tag_size = whole.tag_size = 0.015;
+  whole.search_near_last = false;
+  const hal::TagTracker near_tracker(cam, near), whole_tracker(cam, whole);
+  Renderer renderer(5, 2);
+  ImageEffects fx;
+  fx.pixel_noise = 2.0;
+  Eigen::Isometry3d X_CT = Eigen::Isometry3d::Identity();
+  X_CT.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 0.5, 0).normalized()).toRotationMatrix();
+  X_CT.translation() = Eigen::Vector3d(-0.02, -0.012, 0.085);
+  int near_finds = 0;
+  for (int k = 0; k < 40; ++k) {
+    bool expect_near = k > 0;
+    if (k == 20) {  // across the image: far outside the region around the last find
+      X_CT.translation() = Eigen::Vector3d(0.022, 0.014, 0.09);
+      expect_near = false;
+    }
+    X_CT.translation() += Eigen::Vector3d(0.0003, 0.0002, 0.0001);
+    const bool hidden = k == 30;  // a frame without the tag: the next one searches the whole frame
+    if (k == 31) expect_near = false;
+    const cv::Mat img = renderer.render(hidden ? std::vector<Drawable>{} : printed_tag(X_CT, 0.015, 3, 0.022),
+                                        Eigen::Isometry3d::Identity(), cam, fx);
+    const hal::TrackResult a = near_tracker.track(img), b = whole_tracker.track(img);
+    ASSERT_EQ(a.status, b.status) << "frame " << k << ": " << a.reason << " / " << b.reason;
+    EXPECT_FALSE(b.found_near_last);
+    if (hidden) {
+      EXPECT_EQ(a.status, hal::TrackStatus::kLost);
+      continue;
+    }
+    ASSERT_TRUE(a.ok()) << "frame " << k << ": " << a.reason;
+    EXPECT_EQ(a.found_near_last, expect_near) << "frame " << k;
+    near_finds += a.found_near_last;
+    // AprilTag blurs and refines from the pixels it is given: at the region's borders those
+    // differ from the whole frame's, and the corners by a few ten-thousandths of a pixel (0.0004
+    // px at most here); against the tracker's own error (a hundredth of a millimetre) nothing.
+    for (int i = 0; i < 4; ++i)
+      EXPECT_LT((a.corners[i] - b.corners[i]).norm(), 0.005) << "frame " << k << ", corner " << i;
+    EXPECT_LT((a.X_CT.translation() - b.X_CT.translation()).norm(), 1e-6) << "frame " << k;
+  }
+  EXPECT_EQ(near_finds, 36);  // every frame but the first, the jump, the hidden one and the next
+}
+
 }  // namespace
 }  // namespace ijpf::sim

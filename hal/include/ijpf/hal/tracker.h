@@ -41,6 +41,11 @@ struct TrackerSettings {
   double max_flip_position = 0.0002;
   // Refine AprilTag's corners from subpixel fits of the tag's four outer edges.
   bool refine_corners = true;
+  // Search a region around where the tag was last found (its corners' bounding box grown by
+  // `search_margin` tag widths on every side) before the whole frame; the whole frame whenever
+  // the region does not give the tag. Off: every frame is searched whole.
+  bool search_near_last = true;
+  double search_margin = 1.0;
   // AprilTag detector: decimation of the quad search (1 = full resolution), threads.
   float quad_decimate = 1.0f;
   float quad_sigma = 0.8f;  // px, Gaussian blur before the quad search (against pixel noise)
@@ -69,7 +74,8 @@ struct TrackResult {
   bool has_corners = false;                    // the tag was detected (any status but kLost)
   std::array<Eigen::Vector2d, 4> corners{};    // px, in the order of the tag frame corners
                                                // (-s/2, s/2), (s/2, s/2), (s/2, -s/2), (-s/2, -s/2)
-  int other_tags = 0;                          // tags with other ids in the image
+  int other_tags = 0;                          // tags with other ids in the region searched
+  bool found_near_last = false;                // found in the region around the last find, not the whole frame
   bool ok() const { return status == TrackStatus::kOk; }
 };
 
@@ -96,7 +102,9 @@ class TagTracker : public PomTracker {
   TagTracker(const TagTracker&) = delete;
   TagTracker& operator=(const TagTracker&) = delete;
 
-  // A grey (CV_8UC1) or colour (CV_8UC3, BGR) image of the camera's size.
+  // A grey (CV_8UC1) or colour (CV_8UC3, BGR) image of the camera's size. Remembers where the
+  // tag was found for the next frame's search (search_near_last): one tracker per camera
+  // stream, called from one thread at a time.
   TrackResult track(const cv::Mat& image) const override;
 
   const CameraIntrinsics& camera() const;

@@ -33,6 +33,7 @@ struct RunOptions {
   bool identify_only = false;  // Algorithm 1 only: jinv.json instead of the path's outputs
   std::FILE* progress = stderr;  // null: quiet
   std::vector<Observer*> observers;  // more observers of the loop (called after the recorders)
+  bool search_near_last = true;      // the tracker searches around its last find first (TrackerSettings)
 };
 
 struct RunReport {
@@ -51,7 +52,8 @@ RunReport run_experiment(const Scenario& scenario, const RunOptions& options);
 // random stream seeded from the scenario.
 std::unique_ptr<filter::Estimator> make_estimator(const Scenario& scenario, const filter::Prior& prior);
 // The tracker of the object's tag on the hand's camera (position only for a 3-D estimator).
-std::unique_ptr<hal::TagTracker> make_tracker(const hal::Hand& hand, const sim::ObjectModel& object, int pose_dims);
+std::unique_ptr<hal::TagTracker> make_tracker(const hal::Hand& hand, const sim::ObjectModel& object, int pose_dims,
+                                              bool search_near_last = true);
 // The scenario's path, resampled at its spacing, with its defining points. Throws ScenarioError
 // for a path wider than kMaxPathExtentMm or of more than kMaxWaypoints waypoints.
 constexpr double kMaxPathExtentMm = 100;
