@@ -1,6 +1,6 @@
 # ijpf::hal: the camera model and the AprilTag tracker of the POM (one piece of code for the
 # rendered and the captured camera), the Hand interface; the Dynamixel backend in dynamixel/.
-add_library(ijpf_hal src/camera.cc src/hand.cc src/stop.cc src/tracker.cc src/video.cc)
+add_library(ijpf_hal src/camera.cc src/hand.cc src/profile.cc src/stop.cc src/tracker.cc src/video.cc)
 add_library(ijpf::hal ALIAS ijpf_hal)
 set_target_properties(ijpf_hal PROPERTIES EXPORT_NAME hal POSITION_INDEPENDENT_CODE ON)
 target_include_directories(ijpf_hal

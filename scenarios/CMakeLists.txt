@@ -17,7 +17,7 @@ install(TARGETS ijpf_scenarios EXPORT ijpfTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 add_executable(ijpf cli/main.cc cli/bench_camera.cc cli/bench_filter.cc cli/bench_twin.cc cli/prior_cmd.cc
-                    cli/run_cmd.cc cli/servo_cmd.cc cli/table2_cmd.cc cli/bench_soak.cc)
+                    cli/run_cmd.cc cli/servo_cmd.cc cli/table2_cmd.cc cli/bench_soak.cc cli/bench_run.cc)
 target_link_libraries(ijpf PRIVATE ijpf::scenarios ijpf::filter ijpf::control ijpf::hal ijpf::dynamixel ijpf::sim yaml-cpp
                                    opencv_imgcodecs opencv_imgproc CLI11::CLI11 nlohmann_json::nlohmann_json ijpf_options)
 install(TARGETS ijpf EXPORT ijpfTargets)

@@ -27,5 +27,7 @@ void add_bench_dynamixel(CLI::App& bench, Run* run);
 void add_bench_table2(CLI::App& bench, Run* run);
 // `ijpf bench soak`: one scenario again and again in one process, memory and open files.
 void add_bench_soak(CLI::App& bench, Run* run);
+// `ijpf bench run`: a whole run on the twin, timed by phase and part.
+void add_bench_run(CLI::App& bench, Run* run);
 
 }  // namespace ijpf::cli

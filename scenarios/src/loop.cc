@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "ijpf/hal/profile.h"
 #include "ijpf/hal/stop.h"
 
 namespace ijpf::scenarios {
@@ -33,7 +34,10 @@ Outcome HandLoop::sense() {
   if (hal::Status st = hand_.read(&next_.reading, &next_.frame); !st.ok()) return {StageStatus::kHandError, st.message};
   std::swap(now_.reading, next_.reading);
   std::swap(now_.frame, next_.frame);
-  now_.track = tracker_.track(now_.frame.image);
+  {
+    const hal::profile::Scope timed(hal::profile::Part::kTrack);
+    now_.track = tracker_.track(now_.frame.image);
+  }
   now_.pom.reset();
   if (now_.track.ok()) now_.pom = now_.track.X_CP.translation();
   notify([&](Observer& o) { o.on_sample(now_); });
@@ -109,7 +113,10 @@ Identification identify(HandLoop& loop, filter::Estimator& est, filter::Rng& rng
       continue;
     }
     const auto t0 = std::chrono::steady_clock::now();
-    rec.report = est.update(*rec.move);
+    {
+      const hal::profile::Scope timed(hal::profile::Part::kEstimator);
+      rec.report = est.update(*rec.move);
+    }
     id.filter_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ++given;
     if (rec.report.status == filter::Status::kOk) id.used.push_back(*rec.move);

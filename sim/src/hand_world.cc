@@ -17,6 +17,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "ijpf/hal/profile.h"
+
 static_assert(sizeof(btScalar) == sizeof(double), "ijpf needs the float64 build of Bullet");
 
 namespace ijpf::sim {
@@ -282,6 +284,7 @@ void HandWorld::set_tendon_tension(int tendon, double tension) {
 }
 
 void HandWorld::step(int steps) {
+  const hal::profile::Scope timed(hal::profile::Part::kPhysics);
   Impl& m = *impl_;
   for (int s = 0; s < steps; ++s) {
     // Tendon and spring torques; Bullet clears joint torques after each internal step, so they

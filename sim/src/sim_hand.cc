@@ -5,6 +5,7 @@
 #include <exception>
 #include <stdexcept>
 
+#include "ijpf/hal/profile.h"
 #include "ijpf/sim/grasp.h"
 
 namespace ijpf::sim {
@@ -65,6 +66,7 @@ Status SimHand::read(hal::HandReading* reading, hal::CameraFrame* frame) {
     reading->stamp = world_->time();
   }
   if (frame) {
+    const hal::profile::Scope timed(hal::profile::Part::kPalmRender);
     frame->image = renderer_->render(twin_scene(*world_, false), palm_camera_pose(*world_),
                                      settings_.camera, settings_.image);
     frame->stamp = world_->time();
@@ -95,6 +97,7 @@ Eigen::Isometry3d SimHand::true_pom_in_camera() const {
 const HandWorld& SimHand::world() const { return *world_; }
 const ObjectModel& SimHand::object() const { return *object_; }
 cv::Mat SimHand::render_outside() {
+  const hal::profile::Scope timed(hal::profile::Part::kOutsideRender);
   return renderer_->render(twin_scene(*world_, true), outside_camera_pose(), settings_.camera, {});
 }
 

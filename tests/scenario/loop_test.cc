@@ -14,6 +14,7 @@
 #include "fake_hand.h"
 #include "ijpf/filter/linear_posterior.h"
 #include "ijpf/filter/rng.h"
+#include "ijpf/hal/profile.h"
 #include "ijpf/scenarios/loop.h"
 #include "ijpf/scenarios/recorders.h"
 
@@ -178,6 +179,39 @@ FollowSettings follow_settings_for_tests() {
   s.centre = true;
   return s;
 }
+// Issue 15: `ijpf bench run`'s parts are timed where the loop does them: one track per sample,
+// one estimator update per move given, every observer call under the recorders; and nothing is
+// counted while the profile is off.
+TEST(Profile, TimesTheLoopsPartsWhereTheyAreDone) {
+  namespace profile = hal::profile;
+  using P = profile::Part;
+  {
+    Rig off;
+    profile::reset();
+    (void)identify(off.loop, off.est, off.rng, IdentifySettings{});
+    const profile::Totals none = profile::totals();
+    for (int k = 0; k < static_cast<int>(P::kCount); ++k) EXPECT_EQ(none.calls[k], 0);
+  }
+  Rig rig;
+  Log log;
+  rig.loop.add_observer(&log);
+  profile::reset();
+  profile::enable(true);
+  const Identification id = identify(rig.loop, rig.est, rig.rng, IdentifySettings{});
+  profile::enable(false);
+  ASSERT_TRUE(id.outcome.ok()) << id.outcome.message;
+  const profile::Totals t = profile::totals();
+  EXPECT_EQ(t.count(P::kTrack), log.samples);
+  EXPECT_EQ(t.count(P::kEstimator), id.iterations);
+  // on_sample per sample, on_explore per move, on_identified once.
+  EXPECT_EQ(t.count(P::kRecorders), log.samples + static_cast<long>(log.moves.size()) + 1);
+  EXPECT_EQ(t.count(P::kPhysics), 0);  // a scripted hand: no twin
+  for (P p : {P::kTrack, P::kEstimator, P::kRecorders}) EXPECT_GT(t[p], 0.0) << profile::name(p);
+  EXPECT_NEAR(id.filter_seconds, t[P::kEstimator], 0.01);
+  const profile::Totals zero = t - t;
+  EXPECT_EQ(zero.count(P::kTrack), 0);
+}
+
 
 TEST(Follow, TheExactInverseDrawsTheSquareAndAShortTagLossIsWaitedOut) {
   Rig rig;

@@ -131,6 +131,43 @@ TEST(Scenario, TableTwoAggregatesItsRuns) {
   std::filesystem::remove_all(out);
 }
 
+// ijpf bench run (issue 15): the phases tile the run, in sim time and in wall time; the whole
+// run's sim time is the run's own (metrics.json); in the path phase each control step is one
+// physics call, one render and one track; no part takes longer than its phase.
+TEST(Scenario, BenchRunTimesEveryPhaseOfTheRun) {
+  const std::string out = ::testing::TempDir() + "ijpf_bench_run_" + std::to_string(getpid());
+  const std::string cmd = "cd " IJPF_SOURCE_DIR " && " IJPF_BINARY " bench run scenarios/heart_small.yaml --video off --out " + out +
+                          " > " + out + ".json 2> /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const nlohmann::json j = read_json(out + ".json");
+  ASSERT_EQ(j["runs"].size(), 1u);
+  const nlohmann::json& r = j["runs"][0];
+  EXPECT_EQ(r["exit_code"], 0);
+  ASSERT_EQ(r["phases"].size(), 3u);
+  double sim = 0, wall = 0;
+  for (const nlohmann::json& p : r["phases"]) {
+    sim += p["sim_s"].get<double>();
+    wall += p["wall_s"].get<double>();
+    double parts = 0;
+    for (const auto& [name, part] : p["parts"].items())
+      if (name != "outside render") parts += part["wall_s"].get<double>();
+    EXPECT_LE(parts, p["wall_s"].get<double>() + 0.005) << p["phase"];
+  }
+  EXPECT_EQ(r["phases"][0]["phase"], "grasp");
+  EXPECT_EQ(r["phases"][2]["phase"], "path");
+  EXPECT_NEAR(sim, r["whole"]["sim_s"].get<double>(), 0.003);
+  EXPECT_NEAR(wall, r["whole"]["wall_s"].get<double>(), 0.003);
+  const nlohmann::json m = read_json(out + "/metrics.json");
+  EXPECT_NEAR(r["whole"]["sim_s"].get<double>(), m["sim_time_s"].get<double>(), 0.051);
+  const nlohmann::json& path = r["phases"][2]["parts"];
+  EXPECT_EQ(path["physics"]["calls"], m["control_steps"].get<int>() + 1);  // the return home, then each step
+  EXPECT_EQ(path["palm render"]["calls"], path["physics"]["calls"]);
+  EXPECT_EQ(path["track"]["calls"], path["physics"]["calls"]);
+  EXPECT_EQ(path["outside render"]["calls"], 0);  // no video
+  std::filesystem::remove_all(out);
+  std::filesystem::remove(out + ".json");
+}
+
 // A child ijpf, its stderr in a file, for the tests that signal it or race it.
 struct Child {
   pid_t pid = -1;

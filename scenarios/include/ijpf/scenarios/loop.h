@@ -16,6 +16,7 @@
 #include "ijpf/filter/estimator.h"
 #include "ijpf/filter/rng.h"
 #include "ijpf/hal/hand.h"
+#include "ijpf/hal/profile.h"
 #include "ijpf/hal/tracker.h"
 
 namespace ijpf::scenarios {
@@ -127,6 +128,7 @@ class HandLoop {
 
   template <typename F>
   void notify(F&& f) {
+    const hal::profile::Scope timed(hal::profile::Part::kRecorders);
     for (Observer* o : observers_) f(*o);
   }
 
