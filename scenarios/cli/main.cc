@@ -1,13 +1,27 @@
 // ijpf: self-identification and control of a Yale Model O hand (see ../shared/design.md).
 // Exit codes: 0 success, 2 bad input or usage (one line on stderr), 1 anything else.
+#include <malloc.h>
+
 #include <CLI/CLI.hpp>
+#include <cstdlib>
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <string>
 
 #include "commands.h"
 
 int main(int argc, char** argv) {
+  // Every control step allocates and frees a camera frame's images (0.3 to 5 MB: the
+  // supersampled render, the frame, its grey copy, AprilTag's buffers). glibc serves blocks that
+  // size with mmap, or trims the heap's free top back to the kernel, so each frame's buffers
+  // were page-faulted in afresh: 40% of `ijpf bench camera`'s time (BENCHMARKS.md, issue 15).
+  // Blocks up to 64 MB come from the heap, and the heap keeps up to 256 MB of free top.
+  // IJPF_MALLOC_DEFAULTS=1 leaves glibc's thresholds alone (to measure what they cost).
+  if (const char* d = std::getenv("IJPF_MALLOC_DEFAULTS"); d == nullptr || std::string(d) != "1") {
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  }
   CLI::App app{"ijpf: inverse-Jacobian particle filter for in-hand manipulation"};
   app.require_subcommand(1);
   ijpf::cli::Run run;
