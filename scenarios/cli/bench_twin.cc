@@ -27,6 +27,7 @@ struct TwinOptions {
   int moves = 500;
   uint64_t seed = 1;
   sim::GraspSettings grasp;
+  sim::WorldSettings world;  // the physics settings (time step, solver); gravity from the mounting
   std::string out;
 };
 
@@ -42,7 +43,7 @@ nlohmann::json matrix(const Eigen::MatrixXd& m, double scale) {
 
 int bench_twin(const TwinOptions& o) {
   const sim::HandModel model = sim::load_hand_model(o.hand);
-  sim::WorldSettings ws;
+  sim::WorldSettings ws = o.world;
   ws.gravity_P = Eigen::Vector3d(0, 0, o.mounting == "palm-up" ? -9.81 : 9.81);
   nlohmann::json all = nlohmann::json::array();
   for (const std::string& name : o.objects) {
@@ -77,11 +78,11 @@ int bench_twin(const TwinOptions& o) {
     for (int k = 0; k < o.moves; ++k) {
       for (int t = 0; t < 3; ++t)
         world.set_servo_goal(t, g.servo_goals[t] + 0.02 * (2 * rng.uniform() - 1));
-      world.step(120);
+      world.step(static_cast<int>(std::lround(0.12 / world.time_step())));
       lost += world.object_contacts().size() < 3;
     }
     for (int t = 0; t < 3; ++t) world.set_servo_goal(t, g.servo_goals[t]);
-    world.step(620);
+    world.step(static_cast<int>(std::lround(0.62 / world.time_step())));
     const Eigen::Isometry3d end = world.object_pose();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double simulated = world.time() - s0;
@@ -120,7 +121,7 @@ struct ReachOptions {
 // starts from a fresh grasp.
 int bench_reach(const ReachOptions& o) {
   const sim::HandModel model = sim::load_hand_model(o.twin.hand);
-  sim::WorldSettings ws;
+  sim::WorldSettings ws = o.twin.world;
   ws.gravity_P = Eigen::Vector3d(0, 0, o.twin.mounting == "palm-up" ? -9.81 : 9.81);
   sim::PalmPathSettings ps;
   ps.squeeze_tension = o.squeeze_n.front();
@@ -203,6 +204,11 @@ void add_bench_twin(CLI::App& bench, Run* run) {
   t->add_option("--seed", o->seed, "Seed of the moves")->capture_default_str();
   t->add_option("--holding-tension", o->grasp.holding_tension, "N per tendon that closing stops at")
       ->check(CLI::Range(1.0, 300.0))->capture_default_str();
+  // The physics settings, to measure what another setting costs or buys (BENCHMARKS.md).
+  t->add_option("--time-step", o->world.time_step, "s per physics step")->check(CLI::Range(1e-5, 1e-2))->capture_default_str();
+  t->add_option("--solver-iterations", o->world.solver_iterations, "Solver iterations per step")
+      ->check(CLI::Range(1, 1000))->capture_default_str();
+  t->add_flag("--warm-start", o->world.articulated_warmstarting, "Start each step's contact impulses from the last step's");
   t->add_option("--out", o->out, "Also write the JSON here");
   t->callback([run, o] { *run = [o] { return bench_twin(*o); }; });
 

@@ -163,7 +163,9 @@ HandWorld::HandWorld(const HandModel& model, const WorldSettings& s)
   // Contact settings for centimetre objects and sub-millimetre motion (twin-notes.md: these
   // behaved in a first grasp experiment): soft position correction, tight slop.
   btContactSolverInfo& info = m.world->getSolverInfo();
+  if (s.solver_iterations < 1) throw std::invalid_argument("solver_iterations must be >= 1");
   info.m_numIterations = s.solver_iterations;
+  if (s.articulated_warmstarting) info.m_solverMode |= SOLVER_USE_ARTICULATED_WARMSTARTING;
   info.m_erp2 = 0.08;
   info.m_frictionERP = 0.2;
   info.m_linearSlop = 1e-5;

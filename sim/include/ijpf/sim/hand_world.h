@@ -30,7 +30,14 @@ struct ServoSettings {
 
 struct WorldSettings {
   double time_step = 1e-3;  // s; one internal Bullet step per step() (twin-notes.md)
+  // Sequential-impulse iterations per step, and whether each contact's impulses start from the
+  // last step's (Bullet's articulated warm starting, off in Bullet by default). Measured against
+  // a converged solve (0.5 ms, 100 iterations) on every object's grasp (BENCHMARKS.md, issue
+  // 15): 30 warm-started iterations were as close as these 50 and 1.3 times as fast, but changed
+  // the brush's path enough to put its camera hold test under its threshold; a 2 ms step was
+  // twice as fast and its Jacobians up to 14% off. These stay.
   int solver_iterations = 50;
+  bool articulated_warmstarting = false;
   // m/s^2 in the palm frame. The default mounting is palm up, as on the paper's hand: the camera
   // in the palm looks up at the tag on the object's lower face, gravity pulls toward the palm.
   // Turned over: (0, 0, +9.81). Zero for statics in free air.
