@@ -26,6 +26,11 @@ struct BenchOptions {
   int pose_dims = 6;
   std::string filter = "paper";
   uint64_t seed = 1;
+  // Identification as a run does it (issue 15): each repeat a fresh filter on a fresh system,
+  // from the prior, given its first `moves` moves; the frequency is moves / (construction + updates).
+  bool identification = false;
+  int moves = 10;
+  std::string prior = "broad";
 };
 
 int bench_filter(const BenchOptions& o) {
@@ -35,7 +40,7 @@ int bench_filter(const BenchOptions& o) {
   // narrow prior around it, as after the paper's offline distribution.
   const filter::SyntheticSystem system = filter::make_synthetic_system(o.pose_dims, 5.0, 0.05, rng);
   const filter::Prior prior = filter::narrow_prior(system, 0.2, rng);
-  const std::vector<filter::Move> moves = filter::sample_moves(system, o.iterations, rng);
+  const std::vector<filter::Move> moves = filter::sample_moves(system, o.identification ? 0 : o.iterations, rng);
 
   ParticleFilterSettings s;
   s.particles = o.particles;
@@ -45,7 +50,22 @@ int bench_filter(const BenchOptions& o) {
                                     : ParticleFilterSettings::Weighting::kPosterior;
 
   std::vector<double> hz;
-  for (int r = 0; r < o.repeats; ++r) {
+  int rejected = 0;
+  for (int r = 0; o.identification && r < o.repeats; ++r) {
+    filter::Rng srng(o.seed, 2000 + r);
+    const filter::SyntheticSystem sys = filter::make_synthetic_system(o.pose_dims, 5.0, 0.05, srng);
+    const filter::Prior p = o.prior == "broad" ? filter::broad_prior(sys, srng) : filter::narrow_prior(sys, 0.2, srng);
+    const std::vector<filter::Move> first = filter::sample_moves(sys, o.moves, srng);
+    ParticleFilterSettings rs = s;
+    rs.sigma = sys.residual_sigma;
+    const auto t0 = std::chrono::steady_clock::now();
+    filter::ParticleFilter pf(p, rs, filter::Rng(o.seed, 1000 + r));
+    for (const filter::Move& m : first) rejected += pf.update(m).status != filter::Status::kOk;
+    const auto t1 = std::chrono::steady_clock::now();
+    hz.push_back(o.moves / std::chrono::duration<double>(t1 - t0).count());
+    if ((r + 1) % 10 == 0 || r + 1 == o.repeats) std::fprintf(stderr, "repeat %d/%d: %.1f Hz\n", r + 1, o.repeats, hz.back());
+  }
+  for (int r = 0; !o.identification && r < o.repeats; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
     filter::ParticleFilter pf(prior, s, filter::Rng(o.seed, 1000 + r));
     for (const filter::Move& m : moves) {
@@ -63,7 +83,12 @@ int bench_filter(const BenchOptions& o) {
 
   nlohmann::json out;
   out["particles"] = o.particles;
-  out["iterations"] = o.iterations;
+  out["iterations"] = o.identification ? o.moves : o.iterations;
+  if (o.identification) {
+    out["mode"] = "identification";
+    out["prior"] = o.prior;
+    out["rejected_moves"] = rejected;
+  }
   out["repeats"] = o.repeats;
   out["threads"] = o.threads;
   out["pose_dims"] = o.pose_dims;
@@ -224,6 +249,11 @@ void add_bench(CLI::App& app, Run* run) {
                 "paper: Algorithm 1 as written; posterior: the full-history filter")
       ->check(CLI::IsMember({"paper", "posterior"}))->capture_default_str();
   f->add_option("--seed", o->seed, "Seed of the system, moves and filter")->capture_default_str();
+  f->add_flag("--identification", o->identification,
+              "Identification as in a run: per repeat a fresh system, prior and filter, its first --moves moves");
+  f->add_option("--moves", o->moves, "--identification: moves per repeat")->check(CLI::Range(1, 1000))->capture_default_str();
+  f->add_option("--prior", o->prior, "--identification: broad (workspace-wide) or narrow (the truth perturbed by 20%)")
+      ->check(CLI::IsMember({"broad", "narrow"}))->capture_default_str();
   f->callback([run, o] { *run = [o] { return bench_filter(*o); }; });
 
   CLI::App* r = bench->add_subcommand(
