@@ -15,12 +15,15 @@ int main(int argc, char** argv) {
   // Every control step allocates and frees a camera frame's images (0.3 to 5 MB: the
   // supersampled render, the frame, its grey copy, AprilTag's buffers). glibc serves blocks that
   // size with mmap, or trims the heap's free top back to the kernel, so each frame's buffers
-  // were page-faulted in afresh: 40% of `ijpf bench camera`'s time (BENCHMARKS.md, issue 15).
-  // Blocks up to 64 MB come from the heap, and the heap keeps up to 256 MB of free top.
+  // were page-faulted in afresh: unsupersampled, 26 -> 11 ms a frame in `ijpf bench camera`
+  // (BENCHMARKS.md, issue 15).
+  // Blocks up to 32 MB (glibc's own ceiling for its sliding threshold) come from the heap, and
+  // the heap keeps up to 32 MB of free top. A run's resident memory levels off higher (about
+  // 400 MB against 220 in a soak of small hearts) and stays there: no growth.
   // IJPF_MALLOC_DEFAULTS=1 leaves glibc's thresholds alone (to measure what they cost).
   if (const char* d = std::getenv("IJPF_MALLOC_DEFAULTS"); d == nullptr || std::string(d) != "1") {
-    mallopt(M_MMAP_THRESHOLD, 64 << 20);
-    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 32 << 20);
   }
   CLI::App app{"ijpf: inverse-Jacobian particle filter for in-hand manipulation"};
   app.require_subcommand(1);
