@@ -31,6 +31,7 @@ struct BenchOptions {
   bool identification = false;
   int moves = 10;
   std::string prior = "broad";
+  filter::ParticleFilterSettings posterior;  // --sweeps, --ess: the posterior filter's settings
 };
 
 int bench_filter(const BenchOptions& o) {
@@ -42,7 +43,7 @@ int bench_filter(const BenchOptions& o) {
   const filter::Prior prior = filter::narrow_prior(system, 0.2, rng);
   const std::vector<filter::Move> moves = filter::sample_moves(system, o.identification ? 0 : o.iterations, rng);
 
-  ParticleFilterSettings s;
+  ParticleFilterSettings s = o.posterior;
   s.particles = o.particles;
   s.threads = o.threads;
   s.sigma = system.residual_sigma;
@@ -113,6 +114,7 @@ struct IdentifyOptions {
   double narrow = 0.2;
   std::vector<std::string> filters = {"exact", "posterior", "paper"};
   uint64_t seed = 1;
+  filter::ParticleFilterSettings posterior;  // --sweeps, --ess
 };
 
 // Held-out prediction error after 1..moves moves over seeded synthetic systems, per estimator.
@@ -125,7 +127,7 @@ int bench_identify(const IdentifyOptions& o) {
   t.noise_fraction = o.noise;
   t.seed = o.seed;
   t.narrow_relative = o.narrow;
-  filter::ParticleFilterSettings pf;
+  filter::ParticleFilterSettings pf = o.posterior;
   pf.particles = o.particles;
   pf.threads = o.threads;
   pf.roughening = o.roughening;
@@ -254,6 +256,10 @@ void add_bench(CLI::App& app, Run* run) {
   f->add_option("--moves", o->moves, "--identification: moves per repeat")->check(CLI::Range(1, 1000))->capture_default_str();
   f->add_option("--prior", o->prior, "--identification: broad (workspace-wide) or narrow (the truth perturbed by 20%)")
       ->check(CLI::IsMember({"broad", "narrow"}))->capture_default_str();
+  f->add_option("--sweeps", o->posterior.metropolis_sweeps, "posterior filter: Metropolis sweeps after each resampling")
+      ->check(CLI::Range(0, 100))->capture_default_str();
+  f->add_option("--ess", o->posterior.ess_threshold, "posterior filter: tempering keeps the ESS above this fraction")
+      ->check(CLI::Range(0.01, 0.99))->capture_default_str();
   f->callback([run, o] { *run = [o] { return bench_filter(*o); }; });
 
   CLI::App* r = bench->add_subcommand(
@@ -287,6 +293,10 @@ void add_bench(CLI::App& app, Run* run) {
   id->add_option("--filters", io->filters, "Estimators: exact, posterior, paper")
       ->check(CLI::IsMember({"exact", "posterior", "paper"}))->capture_default_str();
   id->add_option("--seed", io->seed, "Seed")->capture_default_str();
+  id->add_option("--sweeps", io->posterior.metropolis_sweeps, "posterior filter: Metropolis sweeps after each resampling")
+      ->check(CLI::Range(0, 100))->capture_default_str();
+  id->add_option("--ess", io->posterior.ess_threshold, "posterior filter: tempering keeps the ESS above this fraction")
+      ->check(CLI::Range(0.01, 0.99))->capture_default_str();
   id->callback([run, io] { *run = [io] { return bench_identify(*io); }; });
 }
 
