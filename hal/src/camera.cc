@@ -156,6 +156,9 @@ CameraIntrinsics load_calibration(const std::string& path) {
   c.cx = k[2];
   c.cy = k[5];
   if (!d.empty()) {
+    if (d_rows != 1 && d_cols != 1)
+      throw std::invalid_argument(path + ": distortion_coefficients: a " + std::to_string(d_rows) + " x " +
+                                  std::to_string(d_cols) + " matrix; expected a row or a column of coefficients");
     if (d.size() != 4 && d.size() != 5 && d.size() != 8 && d.size() != 12 && d.size() != 14)
       throw std::invalid_argument(path + ": distortion_coefficients: expected 4, 5, 8, 12 or 14 values");
     c.distortion = d;

@@ -99,6 +99,10 @@ TEST_F(Calibration, ErrorsNameTheFileAndTheEntry) {
   std::ofstream(file("short.yaml")) << head << k
                                     << "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [ 0., 0. ]\n";
   EXPECT_EQ(message(file("short.yaml")), file("short.yaml") + ": distortion_coefficients: data: 2 values for a 1 x 5 matrix");
+  std::ofstream(file("square.yaml")) << head << k
+                                     << "distortion_coefficients: !!opencv-matrix\n   rows: 2\n   cols: 2\n   dt: d\n   data: [ 0., 0., 0., 0. ]\n";
+  EXPECT_EQ(message(file("square.yaml")),
+            file("square.yaml") + ": distortion_coefficients: a 2 x 2 matrix; expected a row or a column of coefficients");
   std::ofstream(file("text.yaml")) << head << k
                                    << "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 4\n   dt: d\n   data: [ 0., 0., zero, 0. ]\n";
   EXPECT_EQ(message(file("text.yaml")), file("text.yaml") + ": distortion_coefficients: data: value 3 is not a number");
