@@ -9,7 +9,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const ijpf::filter::Prior p = ijpf::filter::parse_prior(text, "fuzz.json");
     // What was accepted is within the bounds the filter relies on.
-    if ((p.std.array() <= 0).any() || !p.mean.allFinite() || p.std.maxCoeff() > ijpf::filter::kMaxPriorEntry) std::abort();
+    if ((p.std.array() <= 0).any() || !p.mean.allFinite() || p.std.maxCoeff() > ijpf::filter::kMaxPriorEntry ||
+        p.mean.cwiseAbs().maxCoeff() > ijpf::filter::kMaxPriorEntry)
+      std::abort();
   } catch (const ijpf::filter::PriorError& e) {
     ijpf::fuzz::check_message(e.what(), "fuzz.json");
   }
