@@ -33,7 +33,7 @@ using Clock = std::chrono::steady_clock;
 struct BenchRunOptions {
   std::string scenario;
   std::vector<std::string> sets;
-  std::uint64_t seed = 1;
+  std::string seed = "1";  // parsed strictly, as ijpf run's (CLI11 would wrap -1)
   std::string video = "both";  // off, on, both
   int cpu = -1;                // -1: the first CPU this process may run on; -2: unpinned
   std::string out = "runs/bench-run";
@@ -116,7 +116,11 @@ nlohmann::json one_run(const scenarios::Scenario& sc, bool video, const BenchRun
 
 int bench_run(const BenchRunOptions& o) {
   scenarios::Scenario sc = scenarios::load_scenario(o.scenario, o.sets);
-  sc.seed = o.seed;
+  try {
+    sc.seed = scenarios::parse_uint64(o.seed);
+  } catch (const scenarios::ScenarioError& e) {
+    throw std::invalid_argument(std::string("--seed: ") + e.what());
+  }
   // One core: the run's own threads (the filter's, llvmpipe's, OpenCV's) share it.
   int pinned = -2;
   if (o.cpu != -2) {
