@@ -123,7 +123,7 @@ void add_bench_camera(CLI::App& bench, Run* run) {
       ->check(CLI::Range(0.0, 100.0))->capture_default_str();
   c->add_option("--supersampling", o->supersampling, "Supersampling factor")
       ->check(CLI::Range(1, 4))->capture_default_str();
-  c->add_option("--seed", o->seed, "Seed of the moves and the noise")->capture_default_str();
+  add_seed_option(c, &o->seed, "Seed of the moves and the noise");
   c->add_flag("--full-frame", o->full_frame, "Search every frame whole, not first around where the tag was last found");
   c->add_option("--out", o->out, "Also write the JSON here");
   c->callback([run, o] { *run = [o] { return bench_camera(*o); }; });

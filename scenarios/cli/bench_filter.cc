@@ -250,7 +250,7 @@ void add_bench(CLI::App& app, Run* run) {
   f->add_option("--filter", o->filter,
                 "paper: Algorithm 1 as written; posterior: the full-history filter")
       ->check(CLI::IsMember({"paper", "posterior"}))->capture_default_str();
-  f->add_option("--seed", o->seed, "Seed of the system, moves and filter")->capture_default_str();
+  add_seed_option(f, &o->seed, "Seed of the system, moves and filter");
   f->add_flag("--identification", o->identification,
               "Identification as in a run: per repeat a fresh system, prior and filter, its first --moves moves");
   f->add_option("--moves", o->moves, "--identification: moves per repeat")->check(CLI::Range(1, 1000))->capture_default_str();
@@ -292,7 +292,7 @@ void add_bench(CLI::App& app, Run* run) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   id->add_option("--filters", io->filters, "Estimators: exact, posterior, paper")
       ->check(CLI::IsMember({"exact", "posterior", "paper"}))->capture_default_str();
-  id->add_option("--seed", io->seed, "Seed")->capture_default_str();
+  add_seed_option(id, &io->seed, "Seed");
   id->add_option("--sweeps", io->posterior.metropolis_sweeps, "posterior filter: Metropolis sweeps after each resampling")
       ->check(CLI::Range(0, 100))->capture_default_str();
   id->add_option("--ess", io->posterior.ess_threshold, "posterior filter: tempering keeps the ESS above this fraction")

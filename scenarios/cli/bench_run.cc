@@ -33,7 +33,7 @@ using Clock = std::chrono::steady_clock;
 struct BenchRunOptions {
   std::string scenario;
   std::vector<std::string> sets;
-  std::string seed = "1";  // parsed strictly, as ijpf run's (CLI11 would wrap -1)
+  std::uint64_t seed = 1;
   std::string video = "both";  // off, on, both
   int cpu = -1;                // -1: the first CPU this process may run on; -2: unpinned
   std::string out = "runs/bench-run";
@@ -116,11 +116,7 @@ nlohmann::json one_run(const scenarios::Scenario& sc, bool video, const BenchRun
 
 int bench_run(const BenchRunOptions& o) {
   scenarios::Scenario sc = scenarios::load_scenario(o.scenario, o.sets);
-  try {
-    sc.seed = scenarios::parse_uint64(o.seed);
-  } catch (const scenarios::ScenarioError& e) {
-    throw std::invalid_argument(std::string("--seed: ") + e.what());
-  }
+  sc.seed = o.seed;
   // One core: the run's own threads (the filter's, llvmpipe's, OpenCV's) share it.
   int pinned = -2;
   if (o.cpu != -2) {
@@ -159,7 +155,7 @@ void add_bench_run(CLI::App& bench, Run* run) {
   auto o = std::make_shared<BenchRunOptions>();
   c->add_option("scenario", o->scenario, "Scenario file (YAML)")->required();
   c->add_option("--set", o->sets, "Override a scenario key: key=value");
-  c->add_option("--seed", o->seed, "Seed")->capture_default_str();
+  add_seed_option(c, &o->seed, "Seed");
   c->add_option("--video", o->video, "Runs without the video, with it, or both")
       ->check(CLI::IsMember({"off", "on", "both"}))
       ->capture_default_str();

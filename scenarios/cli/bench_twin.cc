@@ -201,7 +201,7 @@ void add_bench_twin(CLI::App& bench, Run* run) {
       ->check(CLI::IsMember({"palm-up", "turned-over"}))->capture_default_str();
   t->add_option("--moves", o->moves, "Random +-0.02 rad moves")->check(CLI::Range(0, 1000000))
       ->capture_default_str();
-  t->add_option("--seed", o->seed, "Seed of the moves")->capture_default_str();
+  add_seed_option(t, &o->seed, "Seed of the moves");
   t->add_option("--holding-tension", o->grasp.holding_tension, "N per tendon that closing stops at")
       ->check(CLI::Range(1.0, 300.0))->capture_default_str();
   // The physics settings, to measure what another setting costs or buys (BENCHMARKS.md).

@@ -2,11 +2,17 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <functional>
+#include <string>
 
 namespace ijpf::cli {
 
 using Run = std::function<int()>;
+
+// A --seed option parsed strictly: a whole number from 0 to 2^64 - 1 or a usage error (exit 2)
+// naming the option. CLI11's own conversion wraps -1 to 2^64 - 1.
+CLI::Option* add_seed_option(CLI::App* app, std::uint64_t* seed, const std::string& description);
 
 // `ijpf bench filter`: the paper's timing of the particle filter (section IV-E).
 void add_bench(CLI::App& app, Run* run);

@@ -51,7 +51,7 @@ void add_prior(CLI::App& app, Run* run) {
       ->check(CLI::Range(int64_t{2}, int64_t{1000000000}))->capture_default_str();
   c->add_option("--pose-dims", o->settings.pose_dims, "3 (position) or 6 (position and rotation)")
       ->check(CLI::IsMember({3, 6}))->capture_default_str();
-  c->add_option("--seed", o->settings.seed, "Seed")->capture_default_str();
+  add_seed_option(c, &o->settings.seed, "Seed");
   c->add_option("--threads", o->settings.threads, "Threads (0: all)")->check(CLI::Range(0, 1024))->capture_default_str();
   c->add_flag("--quiet", o->quiet, "No progress bar");
   c->callback([run, o] { *run = [o] { return make_prior(*o); }; });

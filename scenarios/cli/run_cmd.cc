@@ -56,6 +56,21 @@ int run_scenario(const RunOptions& o) {
 
 }  // namespace
 
+CLI::Option* add_seed_option(CLI::App* app, std::uint64_t* seed, const std::string& description) {
+  return app
+      ->add_option_function<std::string>(
+          "--seed",
+          [seed](const std::string& v) {
+            try {
+              *seed = scenarios::parse_uint64(v);
+            } catch (const ScenarioError& e) {
+              throw CLI::ValidationError("--seed", e.what());
+            }
+          },
+          description)
+      ->default_str(std::to_string(*seed));
+}
+
 void add_run_like(CLI::App& app, Run* run, bool identify_only) {
   CLI::App* c = identify_only
                     ? app.add_subcommand("identify", "Self-identify only (Algorithm 1): writes DIR/jinv.json")

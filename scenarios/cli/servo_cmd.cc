@@ -324,7 +324,7 @@ void add_servo(CLI::App& app, Run* run) {
       ->check(CLI::Range(0.0, 100.0))->capture_default_str();
   c->add_option("--silent-ids", e->silent, "Servos that never answer");
   c->add_option("--hardware-error", e->hardware_errors, "ID:BITS[:AFTER_S]: set Hardware Error Status bits (32 overload)");
-  c->add_option("--seed", e->seed, "Seed of the faults")->capture_default_str();
+  add_seed_option(c, &e->seed, "Seed of the faults");
   c->add_option("--state", e->state, "Keep the servos' state (torque, positions, faults) in this JSON file");
   c->callback([run, e] { *run = [e] { return servo_emulator(*e); }; });
 

@@ -68,6 +68,11 @@ TEST_F(Hostile, SeedsAreWholeNumbersOfSixtyFourBitsOrAnError) {
     expect_one_line_error(ijpf("identify " + kHeart + " --set seed=" + bad + " --out " + (dir_ / "o").string()),
                           {"seed", "expected a whole number from 0 to 18446744073709551615"});
   EXPECT_FALSE(fs::exists(dir_ / "o"));  // nothing was run, nothing made
+  // Every command's --seed, the benches' and the emulator's too.
+  for (const std::string& command : {"bench run " + kHeart, std::string("bench camera"), std::string("bench twin"),
+                                     std::string("bench filter"), std::string("bench identify"), std::string("prior"),
+                                     std::string("servo-emulator")})
+    expect_one_line_error(ijpf(command + " --seed -1"), {"--seed", "expected a whole number from 0 to 18446744073709551615", "-1"});
 }
 
 TEST_F(Hostile, APriorThatCannotBeIdentifiedIsRefused) {
