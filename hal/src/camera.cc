@@ -1,10 +1,12 @@
 #include "ijpf/hal/camera.h"
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <opencv2/core.hpp>
+#include <yaml-cpp/yaml.h>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -44,10 +46,54 @@ std::string one_line(std::string m) {
   while (!m.empty() && m.back() == ' ') m.pop_back();
   return m;
 }
+
+// A YAML tree as OpenCV writes one: maps as indented blocks, sequences and scalars in flow form,
+// scalars as they were written (OpenCV tells integers from reals by the text), quoted when they
+// are not plain. Tags are left out (the matrix reader below goes by keys).
+std::string opencv_scalar(const std::string& v) {
+  bool plain = !v.empty();
+  for (char c : v) plain = plain && (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '+' || c == '_');
+  if (plain) return v;
+  std::string q = "\"";
+  for (char c : v) {
+    if (c == '"' || c == '\\') q += '\\';
+    q += c;
+  }
+  return q + "\"";
+}
+std::string opencv_flow(const YAML::Node& n) {
+  if (n.IsSequence()) {
+    std::string out = "[";
+    for (std::size_t i = 0; i < n.size(); ++i) out += (i ? ", " : " ") + opencv_flow(n[i]);
+    return out + " ]";
+  }
+  if (n.IsMap()) {
+    std::string out = "{";
+    bool first = true;
+    for (const auto& kv : n) {
+      out += (first ? " " : ", ") + opencv_scalar(kv.first.Scalar()) + ": " + opencv_flow(kv.second);
+      first = false;
+    }
+    return out + " }";
+  }
+  if (n.IsScalar()) return opencv_scalar(n.Scalar());
+  return "\"\"";
+}
+std::string opencv_yaml(const YAML::Node& map, int indent) {
+  std::string out;
+  for (const auto& kv : map) {
+    if (!kv.first.IsScalar()) throw std::invalid_argument("a key that is not a name");
+    out += std::string(indent, ' ') + opencv_scalar(kv.first.Scalar()) + ":";
+    if (kv.second.IsMap() && kv.second.size() > 0) out += "\n" + opencv_yaml(kv.second, indent + 3);
+    else out += " " + opencv_flow(kv.second) + "\n";
+  }
+  return out;
+}
 }  // namespace
 
 CameraIntrinsics load_calibration(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw std::invalid_argument(path + ": no such calibration file");
+  std::string rewritten;  // YAML as OpenCV reads it, from yaml-cpp's parse (empty: XML, read by OpenCV)
   // A calibration file is a small text file. OpenCV 4.6's parsers are not safe on anything else
   // (a NUL byte in an XML file crashed FileStorage::open: found by fuzz_calibration), so they
   // are given text only.
@@ -67,10 +113,33 @@ CameraIntrinsics load_calibration(const std::string& path) {
         throw std::invalid_argument(path + ": not an OpenCV calibration file (a control character at byte " +
                                     std::to_string(i + 1) + ": not text)");
     }
+    // OpenCV 4.6's YAML reader loops for ever on some malformed YAML ("%YAML:1.0\n a:]\nncv-\n",
+    // found by fuzz_calibration). YAML (anything but XML, to OpenCV) is therefore parsed by
+    // yaml-cpp, and OpenCV reads what yaml-cpp found written out again in the plain block form
+    // OpenCV writes itself. OpenCV's "%YAML:1.0" first line is its own spelling of the
+    // directive, which yaml-cpp refuses: it is left out.
+    const std::size_t start = text.find_first_not_of(" \t\r\n");
+    if (start != std::string::npos && text[start] != '<') {
+      std::string yaml = text;
+      if (yaml.compare(start, 5, "%YAML") == 0) yaml.erase(start, yaml.find('\n', start) - start);
+      YAML::Node doc;
+      try {
+        doc = YAML::Load(yaml);
+      } catch (const YAML::Exception& e) {
+        throw std::invalid_argument(path + ": not an OpenCV calibration file (YAML: " + one_line(e.what()) + ")");
+      }
+      if (!doc.IsMap()) throw std::invalid_argument(path + ": not an OpenCV calibration file (YAML: not a map of entries)");
+      try {
+        rewritten = "%YAML:1.0\n---\n" + opencv_yaml(doc, 0);
+      } catch (const std::exception& e) {
+        throw std::invalid_argument(path + ": not an OpenCV calibration file (YAML: " + one_line(e.what()) + ")");
+      }
+    }
   }
   cv::FileStorage fs;
   try {
-    fs.open(path, cv::FileStorage::READ);
+    if (rewritten.empty()) fs.open(path, cv::FileStorage::READ);
+    else fs.open(rewritten, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   } catch (const cv::Exception& e) {
     throw std::invalid_argument(path + ": not an OpenCV calibration file (" + one_line(e.msg) + ")");
   } catch (const std::exception& e) {  // OpenCV's parser lets some of the standard library's through

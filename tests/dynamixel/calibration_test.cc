@@ -99,6 +99,11 @@ TEST_F(Calibration, ErrorsNameTheFileAndTheEntry) {
   std::ofstream(file("short.yaml")) << head << k
                                     << "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [ 0., 0. ]\n";
   EXPECT_EQ(message(file("short.yaml")), file("short.yaml") + ": distortion_coefficients: data: 2 values for a 1 x 5 matrix");
+  // OpenCV 4.6's YAML reader never returns on this (found by fuzz_calibration); yaml-cpp refuses
+  // it first.
+  std::ofstream(file("loop.yaml")) << "%YAML:1.0\n a:]\nncv-\n";
+  EXPECT_EQ(message(file("loop.yaml")).rfind(file("loop.yaml") + ": not an OpenCV calibration file (YAML: ", 0), 0u)
+      << message(file("loop.yaml"));
   std::ofstream(file("square.yaml")) << head << k
                                      << "distortion_coefficients: !!opencv-matrix\n   rows: 2\n   cols: 2\n   dt: d\n   data: [ 0., 0., 0., 0. ]\n";
   EXPECT_EQ(message(file("square.yaml")),
