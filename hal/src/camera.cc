@@ -51,8 +51,11 @@ std::string one_line(std::string m) {
 // scalars as they were written (OpenCV tells integers from reals by the text), quoted when they
 // are not plain. Tags are left out (the matrix reader below goes by keys).
 std::string opencv_scalar(const std::string& v) {
-  bool plain = !v.empty();
-  for (char c : v) plain = plain && (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '+' || c == '_');
+  // Plain: a name or a number. A lone sign or dot (YAML's indicators) is quoted.
+  auto alnum = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0; };
+  bool plain = !v.empty() && (alnum(v[0]) || (v.size() > 1 && (v[0] == '-' || v[0] == '+' || v[0] == '.') &&
+                                               (alnum(v[1]) || v[1] == '.')));
+  for (char c : v) plain = plain && (alnum(c) || c == '.' || c == '-' || c == '+' || c == '_');
   if (plain) return v;
   std::string q = "\"";
   for (char c : v) {
