@@ -53,7 +53,12 @@ Status Bus::attempt(const Bytes& packet, const std::vector<std::uint8_t>& ids, i
   std::size_t count = 0;
   const auto corrupt0 = parser_.counters().crc_errors + parser_.counters().malformed;
   bool unexpected = false;
-  const auto deadline = Clock::now() + std::chrono::duration<double>(settings_.timeout_s);
+  // The request's and the replies' bytes at the baud (a status packet is 11 bytes and its
+  // parameters in Protocol 2.0, 6 and its parameters in 1.0), then the timeout.
+  const std::size_t reply_bytes = ids.size() * ((protocol_ == Protocol::k2 ? 11 : 6) + static_cast<std::size_t>(std::max(length, 0)));
+  const double window =
+      settings_.timeout_s + (settings_.baud > 0 ? 10.0 * static_cast<double>(packet.size() + reply_bytes) / settings_.baud : 0.0);
+  const auto deadline = Clock::now() + std::chrono::duration<double>(window);
   std::uint8_t buf[512];
   for (;;) {
     while (auto p = parser_.next()) {
@@ -87,7 +92,7 @@ Status Bus::attempt(const Bytes& packet, const std::vector<std::uint8_t>& ids, i
       if (!got[k]) missing.push_back(ids[k]);
     ++counters_.timeouts;
     std::string m = port_->path() + ": " + what + ": no valid reply from servo " + id_list(missing) + " within " +
-                    ms(settings_.timeout_s);
+                    ms(window);
     if (corrupt) m += " (" + std::to_string(corrupt) + " corrupt frame" + (corrupt > 1 ? "s" : "") + " dropped)";
     else if (unexpected) m += " (unexpected replies dropped)";
     return Status::Error(Status::Code::kTimeout, m);

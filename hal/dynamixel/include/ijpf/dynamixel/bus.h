@@ -16,8 +16,12 @@
 namespace ijpf::dynamixel {
 
 struct BusSettings {
-  double timeout_s = 0.02;  // for all the replies of one instruction
+  // How long the replies of one instruction may take beyond their bytes' time on the wire: at
+  // `baud` (10 bits a byte), the request and every reply it asks for are added to it, as
+  // ROBOTIS's SDK does (a 4-servo SyncRead of 10 bytes each is 18 ms of bytes at 57600 baud).
+  double timeout_s = 0.02;
   int retries = 1;          // further attempts after a failed one
+  int baud = 0;             // 0: no bytes' time added
 };
 
 struct BusCounters {
