@@ -95,6 +95,9 @@ ServoEmulator::ServoEmulator(EmulatorSettings settings) : settings_(std::move(se
   parser_ = std::make_unique<Parser>(model_->protocol);
   rng_state_ = settings_.seed * 0x9E3779B97F4A7C15ULL + 0x6a09e667f3bcc909ULL;
 
+  for (int id : settings_.plant_ids)
+    if (std::find(settings_.ids.begin(), settings_.ids.end(), id) == settings_.ids.end())
+      throw std::invalid_argument("servo emulator: plant servo " + std::to_string(id) + " is not on the bus");
   for (int id : settings_.ids) {
     auto s = std::make_unique<Servo>();
     s->state.id = id;
@@ -108,6 +111,7 @@ ServoEmulator::ServoEmulator(EmulatorSettings settings) : settings_(std::move(se
     const auto init = settings_.initial_positions.find(id);
     s->state.position = init != settings_.initial_positions.end() ? init->second : (model_->max_count + 1) / 2;
     s->state.initial = s->state.position;
+    s->state.plant = std::find(settings_.plant_ids.begin(), settings_.plant_ids.end(), id) != settings_.plant_ids.end();
     s->state.goal = std::lround(s->state.position);
     put(&t, model_->present_position, static_cast<std::uint32_t>(s->state.goal));
     put(&t, model_->goal_position, static_cast<std::uint32_t>(s->state.goal));
@@ -222,6 +226,17 @@ void ServoEmulator::set_fault_rate(double rate) {
   settings_.fault_rate = rate;
 }
 
+void ServoEmulator::set_plant_state(int id, double position_counts, double velocity_counts_s, double load_nm) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  Servo* s = find(id);
+  if (!s || !s->state.plant) throw std::invalid_argument("servo emulator: servo " + std::to_string(id) + " is not moved by a plant");
+  if (!std::isfinite(position_counts) || !std::isfinite(velocity_counts_s) || !std::isfinite(load_nm))
+    throw std::invalid_argument("servo emulator: servo " + std::to_string(id) + ": the plant's state is not finite");
+  s->state.position = position_counts;
+  s->state.velocity = velocity_counts_s;
+  s->state.plant_load_nm = load_nm;
+}
+
 void ServoEmulator::inject_hardware_error(int id, std::uint8_t bits) {
   std::lock_guard<std::mutex> lock(mutex_);
   Servo* s = find(id);
@@ -241,9 +256,11 @@ void ServoEmulator::advance() {
   const bool v2 = model_->protocol == Protocol::k2;
   for (auto& sp : servos_) {
     Servo& s = *sp;
-    s.state.velocity = 0;
     bool moving = false;
-    if (s.state.torque) {
+    if (s.state.plant) {
+      // The plant moved the shaft; the profile runs while the reported position is not the goal.
+      moving = s.state.torque && std::lround(s.state.position) != s.state.goal;
+    } else if (s.state.velocity = 0; s.state.torque) {
       const std::int64_t v = get(s.table, v2 ? model_->profile_velocity : model_->moving_speed);
       const double speed = v > 0 ? std::min(v * model_->velocity_unit_rpm * 2 * M_PI / 60, model_->max_speed_rad_s)
                                  : model_->max_speed_rad_s;
@@ -272,7 +289,8 @@ void ServoEmulator::advance() {
     }
     // The horn spring's torque, counter-clockwise (increasing counts) positive, in the units of
     // the model's load register (ServoModel: current or 0.1% of stall torque, bit 10 clockwise).
-    const double torque = settings_.load_nm_per_rad * (s.state.position - s.state.initial) / counts_per_rad;
+    const double torque = s.state.plant ? s.state.plant_load_nm
+                                        : settings_.load_nm_per_rad * (s.state.position - s.state.initial) / counts_per_rad;
     if (model_->present_current.ok()) {
       const long c = std::lround(torque / (model_->torque_per_amp * model_->current_unit_a));
       put(&s.table, model_->present_current, static_cast<std::uint16_t>(static_cast<std::int16_t>(std::clamp(c, -32768L, 32767L))));

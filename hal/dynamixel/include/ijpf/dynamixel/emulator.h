@@ -63,6 +63,11 @@ struct EmulatorSettings {
   // of the USB adapter (FTDI's default is 16 ms, ROBOTIS recommends setting 1 ms).
   bool wire_timing = false;
   double usb_latency_s = 0.001;
+  // Servos whose shafts a plant outside the emulator moves (the twin server's fingers): the
+  // emulator keeps their control tables, goals and torque as for any servo, but their present
+  // position, velocity and load are what the plant last gave set_plant_state(); without torque
+  // they stay where the plant left them.
+  std::vector<int> plant_ids;
 };
 
 struct EmulatedServo {
@@ -75,6 +80,8 @@ struct EmulatedServo {
   std::int64_t last_reported = -1;  // the present position in the last intact reply sent
   std::uint64_t torque_on_count = 0, torque_off_count = 0;
   double velocity = 0;         // counts per second, signed, while it moves
+  bool plant = false;          // moved by a plant outside (EmulatorSettings::plant_ids)
+  double plant_load_nm = 0;    // the plant's output torque on the horn, counter-clockwise positive
 };
 
 struct EmulatorCounters {
@@ -115,6 +122,10 @@ class ServoEmulator {
   void inject_hardware_error(int id, std::uint8_t bits);
   // Changes the probability of a faulted answer (0 to stop faults).
   void set_fault_rate(double rate);
+  // A plant servo's state now: position (counts, continuous), velocity (counts/s, signed) and
+  // the output torque on its horn (N m, counter-clockwise positive, as Present Current or Load
+  // reports it). Throws std::invalid_argument for a servo that is not a plant servo.
+  void set_plant_state(int id, double position_counts, double velocity_counts_s, double load_nm);
 
  private:
   struct Servo;
