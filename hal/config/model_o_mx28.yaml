@@ -4,7 +4,7 @@
 servo_model: MX-28
 port: /dev/ttyUSB0
 baud: 57600               # MX-28 register 4 = 34 (2 Mbps / (34 + 1))
-bus: {timeout_ms: 20, retries: 1}
+bus: {timeout_ms: 20, retries: 2}
 abduction: {id: 1, direction: 1, zero_count: 0, hold_deg: 45}
 fingers:
   - {name: thumb, id: 4, direction: 1, open_count: 1106, max_rad: 3.21}
@@ -16,3 +16,4 @@ limits:
 camera:
   source: "0"
   calibration: hal/config/c920_640x480_nominal.yaml
+  fps: 30

@@ -6,7 +6,7 @@
 servo_model: RX-28
 port: /dev/ttyUSB0
 baud: 57600               # RX-28 register 4 = 34 (2 Mbps / (34 + 1) = 57142, within 1% of 57600)
-bus: {timeout_ms: 20, retries: 1}
+bus: {timeout_ms: 20, retries: 2}
 abduction: {id: 1, direction: 1, zero_count: 0, hold_deg: 45}
 fingers:
   - {name: thumb, id: 4, direction: 1, open_count: 276, max_rad: 2.67}
@@ -18,3 +18,4 @@ limits:
 camera:
   source: "0"
   calibration: hal/config/c920_640x480_nominal.yaml
+  fps: 30

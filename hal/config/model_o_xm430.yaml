@@ -6,8 +6,8 @@ servo_model: XM430-W350
 port: /dev/ttyUSB0        # or the udev link /dev/model_o of the lab guide
 baud: 57600               # the XM430's factory rate (register 8 = 1); 1000000 once set (register 8 = 3)
 bus:
-  timeout_ms: 20          # for every reply of one instruction
-  retries: 1              # further attempts after a timeout or a corrupt reply
+  timeout_ms: 20          # for the replies of one instruction, beyond their bytes' time at the baud
+  retries: 2              # further attempts after a timeout or a corrupt reply
 # The abduction servo is held at hold_deg during manipulation (the paper: 45 degrees).
 # zero_count is the encoder count of 0 degrees (lateral pinch); 90 degrees is 1024 counts on.
 abduction: {id: 1, direction: 1, zero_count: 0, hold_deg: 45}
@@ -28,3 +28,4 @@ limits:
 camera:
   source: "0"             # a device index (/dev/video0), a path (/dev/video2, a video file) or a URL
   calibration: hal/config/c920_640x480_nominal.yaml   # replace with your camera's calibration
+  fps: 30                 # frames/s (the C920 at 640 x 480); frames further apart than 1.5 periods count as gaps

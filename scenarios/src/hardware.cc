@@ -63,7 +63,8 @@ dynamixel::HandConfig load_hardware(const std::string& path, const HardwareOverr
       {"camera", [&](auto& n, auto& k) {
          have_camera = true;
          section(r, n, k, {{"source", [&](auto& m, auto& q) { c.camera = r.text(m, q); }},
-                           {"calibration", [&](auto& m, auto& q) { c.calibration = r.text(m, q); }}});
+                           {"calibration", [&](auto& m, auto& q) { c.calibration = r.text(m, q); }},
+                           {"fps", [&](auto& m, auto& q) { c.camera_fps = r.number(m, q, 1, 1000); }}});
        }},
   });
   if (!have_port && !o.port) r.fail("port", "missing (or give --port)");

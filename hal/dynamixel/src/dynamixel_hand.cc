@@ -60,7 +60,10 @@ DynamixelHand::DynamixelHand(HandConfig config, double control_period)
   model_ = find_model(config_.servo_model);
 }
 
-DynamixelHand::~DynamixelHand() { deactivate(); }
+DynamixelHand::~DynamixelHand() {
+  deactivate();
+  stop_grabber();
+}
 
 double DynamixelHand::now() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
 
@@ -87,6 +90,7 @@ hal::Status DynamixelHand::configure() {
   // Configuring again starts over: the port is exclusive, so the old one is closed first.
   if (active_) deactivate();
   configured_ = false;
+  stop_grabber();
   capture_.reset();
   bus_.reset();
   if (port_) hal::disarm_emergency_write(port_->native_handle());
@@ -111,7 +115,9 @@ hal::Status DynamixelHand::configure() {
                                                  ", or the udev rule in docs/lab-guide.md) or raise bus.timeout_ms to " +
                                                  std::to_string(need)));
   }
-  bus_ = std::make_unique<Bus>(port_.get(), model_->protocol, config_.bus);
+  BusSettings bus = config_.bus;
+  bus.baud = config_.baud;
+  bus_ = std::make_unique<Bus>(port_.get(), model_->protocol, bus);
   // Every servo must answer a ping, be the configured model and report no hardware error.
   int answered = 0;
   std::string missing;
@@ -162,12 +168,19 @@ hal::Status DynamixelHand::configure() {
     // OpenCV's backends log their own attempts (GStreamer, V4L2) as warnings; the one line
     // that matters is ours.
     const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
+    // A network stream through FFmpeg, with timeouts so that a server that stops answering is
+    // found (and the grabber thread ends) rather than waited on forever.
+    const bool network = config_.camera.find("://") != std::string::npos;
     const bool opened = is_index(config_.camera) ? capture_->open(std::stoi(config_.camera), cv::CAP_ANY)
-                                                 : capture_->open(config_.camera, cv::CAP_ANY);
+                        : network ? capture_->open(config_.camera, cv::CAP_FFMPEG,
+                                                   {cv::CAP_PROP_OPEN_TIMEOUT_MSEC, 5000, cv::CAP_PROP_READ_TIMEOUT_MSEC,
+                                                    static_cast<int>(kCameraTimeout * 2000)})
+                                  : capture_->open(config_.camera, cv::CAP_ANY);
     cv::utils::logging::setLogLevel(level);
     if (!opened) return fail(Status::Error(Code::kFailed, "camera " + config_.camera + ": cannot open it"));
     capture_->set(cv::CAP_PROP_FRAME_WIDTH, intrinsics_.width);
     capture_->set(cv::CAP_PROP_FRAME_HEIGHT, intrinsics_.height);
+    if (is_index(config_.camera) || config_.camera.find("://") != std::string::npos) start_grabber();
   }
   configured_ = true;
   return Status::Ok();
@@ -275,6 +288,7 @@ hal::Status DynamixelHand::deactivate() {
 hal::Status DynamixelHand::read(hal::HandReading* reading, hal::CameraFrame* frame) {
   if (!configured_) return Status::Error(Code::kNotConfigured, "dynamixel: read() before configure()");
   if (!latched_.ok()) return latched_;
+  const double started = now();
   const std::vector<std::uint8_t> ids = all_ids();
   const Entry e = model_->present_position;
   // The load entry and the position in one sync read: XM430 Present Current (126) through
@@ -311,19 +325,110 @@ hal::Status DynamixelHand::read(hal::HandReading* reading, hal::CameraFrame* fra
   reading->positions = u;
   reading->efforts = effort;
   reading->stamp = now();
-  if (frame) {
-    if (!capture_) return Status::Error(Code::kFailed, "dynamixel: no camera configured (camera: none)");
+  ++stats_.reads;
+  stats_.read_sum += reading->stamp - started;
+  stats_.read_max = std::max(stats_.read_max, reading->stamp - started);
+  return frame ? read_frame(frame) : Status::Ok();
+}
+
+hal::Status DynamixelHand::check_size(const cv::Mat& img) const {
+  if (img.cols == intrinsics_.width && img.rows == intrinsics_.height) return Status::Ok();
+  return Status::Error(Code::kFailed, "camera " + config_.camera + ": frames are " + std::to_string(img.cols) + " x " +
+                                          std::to_string(img.rows) + ", the calibration is for " +
+                                          std::to_string(intrinsics_.width) + " x " + std::to_string(intrinsics_.height));
+}
+
+hal::Status DynamixelHand::read_frame(hal::CameraFrame* frame) {
+  if (!capture_) return Status::Error(Code::kFailed, "dynamixel: no camera configured (camera: none)");
+  if (!grabber_.joinable()) {
+    // A file or an image sequence: the next frame.
     cv::Mat img;
     if (!capture_->read(img) || img.empty())
       return Status::Error(Code::kFailed, "camera " + config_.camera + ": no frame (unplugged, or the end of a video file)");
-    if (img.cols != intrinsics_.width || img.rows != intrinsics_.height)
-      return Status::Error(Code::kFailed, "camera " + config_.camera + ": frames are " + std::to_string(img.cols) + " x " +
-                                              std::to_string(img.rows) + ", the calibration is for " +
-                                              std::to_string(intrinsics_.width) + " x " + std::to_string(intrinsics_.height));
+    if (Status st = check_size(img); !st.ok()) return st;
     frame->image = img;
     frame->stamp = now();
+    return Status::Ok();
   }
+  // A live camera: the newest frame not given before.
+  std::unique_lock<std::mutex> lock(frame_mutex_);
+  const bool fresh = frame_ready_.wait_for(lock, std::chrono::duration<double>(kCameraTimeout),
+                                           [&] { return latest_seq_ > used_seq_ || camera_ended_; });
+  if (latest_seq_ <= used_seq_)
+    return Status::Error(Code::kFailed, "camera " + config_.camera + ": " +
+                                            (camera_ended_ || !fresh ? std::string("the stream ended (unplugged, or its server stopped)")
+                                                                     : "no new frame in " + std::to_string(kCameraTimeout) + " s"));
+  if (Status st = check_size(latest_); !st.ok()) return st;
+  stats_.frames_skipped += latest_seq_ - used_seq_ - 1;
+  used_seq_ = latest_seq_;
+  frame->image = latest_;  // the grabber writes its next frame into a new buffer
+  frame->stamp = latest_arrival_;
+  const double age = now() - latest_arrival_;
+  ++stats_.frames_used;
+  stats_.frame_age_sum += age;
+  stats_.frame_age_max = std::max(stats_.frame_age_max, age);
   return Status::Ok();
+}
+
+void DynamixelHand::start_grabber() {
+  grabbing_ = true;
+  camera_ended_ = false;
+  latest_seq_ = used_seq_ = 0;
+  grabber_ = std::thread([this] { grab_loop(); });
+}
+
+void DynamixelHand::stop_grabber() {
+  if (!grabber_.joinable()) return;
+  grabbing_ = false;
+  // A blocking read of a stream returns once the next frame comes or the stream ends; releasing
+  // the capture from here would race it, so the thread is let finish its frame.
+  grabber_.join();
+}
+
+void DynamixelHand::grab_loop() {
+  double last = -1;
+  const double gap = 1.5 / config_.camera_fps;
+  while (grabbing_) {
+    cv::Mat img;
+    if (!capture_->read(img) || img.empty()) {
+      std::lock_guard<std::mutex> lock(frame_mutex_);
+      camera_ended_ = true;
+      frame_ready_.notify_all();
+      return;
+    }
+    const double t = now();
+    std::lock_guard<std::mutex> lock(frame_mutex_);
+    latest_ = img;
+    latest_arrival_ = t;
+    ++latest_seq_;
+    ++stats_.frames_received;
+    if (last >= 0 && t - last > gap) ++stats_.camera_gaps;
+    last = t;
+    frame_ready_.notify_all();
+  }
+}
+
+std::vector<std::pair<std::string, double>> DynamixelHand::counters() const {
+  const BusCounters& b = bus_counters();
+  std::vector<std::pair<std::string, double>> c = {
+      {"bus_transactions", double(b.transactions)}, {"bus_attempts", double(b.attempts)},
+      {"bus_failed_attempts", double(b.failed_attempts)}, {"bus_timeouts", double(b.timeouts)},
+      {"bus_corrupt", double(b.corrupt)}, {"bus_unexpected", double(b.unexpected)},
+      {"bus_failed", double(b.failed)}, {"bus_alerts", double(b.alerts)}, {"bus_status_errors", double(b.status_errors)}};
+  auto ms = [](double s) { return std::round(s * 1e5) / 1e2; };
+  c.push_back({"feedback_reads", double(stats_.reads)});
+  c.push_back({"feedback_read_ms_mean", stats_.reads ? ms(stats_.read_sum / double(stats_.reads)) : 0});
+  c.push_back({"feedback_read_ms_max", ms(stats_.read_max)});
+  c.push_back({"control_period_ms_mean", stats_.periods ? ms(stats_.period_sum / double(stats_.periods)) : 0});
+  c.push_back({"control_period_ms_max", ms(stats_.period_max)});
+  std::lock_guard<std::mutex> lock(frame_mutex_);
+  c.push_back({"camera_frames_received", double(stats_.frames_received)});
+  c.push_back({"camera_frames_used", double(stats_.frames_used)});
+  c.push_back({"camera_frames_skipped", double(stats_.frames_skipped)});
+  c.push_back({"camera_gaps", double(stats_.camera_gaps)});
+  c.push_back({"camera_frame_age_ms_mean", stats_.frames_used ? ms(stats_.frame_age_sum / double(stats_.frames_used)) : 0});
+  c.push_back({"camera_frame_age_ms_max", ms(stats_.frame_age_max)});
+  return c;
 }
 
 hal::Status DynamixelHand::write(const Eigen::VectorXd& goals) {
@@ -346,11 +451,29 @@ hal::Status DynamixelHand::write(const Eigen::VectorXd& goals) {
     entries.push_back({static_cast<std::uint8_t>(f.id), b});
   }
   const auto sent = std::chrono::steady_clock::now();
+  const double t = now();
+  if (stats_.last_write >= 0) {
+    ++stats_.periods;
+    stats_.period_sum += t - stats_.last_write;
+    stats_.period_max = std::max(stats_.period_max, t - stats_.last_write);
+  }
+  stats_.last_write = t;
+  ++stats_.writes;
   const Status st = bus_->sync_write(e.address, e.size, entries);
   // The servos' time to move, as the twin's write() advances one simulated period.
-  if (st.ok() && control_period_ > 0)
+  // A fixed rate: the next write()'s goals one control period after these. The wait ends early
+  // by what the caller took from the last wake-up to this write (the feedback read, the
+  // tracking, the estimator), smoothed, so that period after period it holds.
+  if (st.ok() && control_period_ > 0) {
+    if (stats_.last_wake >= 0) {
+      const double lead = std::clamp(t - stats_.last_wake, 0.0, control_period_ / 2);
+      stats_.lead = stats_.lead < 0 ? lead : 0.8 * stats_.lead + 0.2 * lead;
+    }
+    const double wait = control_period_ - std::max(stats_.lead, 0.0);
     std::this_thread::sleep_until(sent + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                             std::chrono::duration<double>(control_period_)));
+                                             std::chrono::duration<double>(wait)));
+    stats_.last_wake = now();
+  }
   return st;
 }
 

@@ -8,6 +8,8 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "ijpf/hal/camera.h"
 
@@ -60,6 +62,9 @@ class Hand {
   // Actuator goals (servo rad), clamped by the backend to its limits; the backend moves toward
   // them for one control period.
   virtual Status write(const Eigen::VectorXd& goals) = 0;
+  // What the backend counted and timed so far, for metrics.json (name, value): faults seen on
+  // the bus and the camera, the bus cycle, the frame age at use. Empty where there is nothing.
+  virtual std::vector<std::pair<std::string, double>> counters() const { return {}; }
 };
 
 }  // namespace ijpf::hal

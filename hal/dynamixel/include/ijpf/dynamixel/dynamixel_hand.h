@@ -10,11 +10,21 @@
 // limp. Each read() is one SyncRead of the present positions, each write() one SyncWrite of
 // goals, clamped to the configured range. A hardware error (overload, overheating, input
 // voltage) turns torque off on every servo and latches: write() refuses until deactivate().
+//
+// A live camera (a device index or a URL) is read by a thread of its own, as fast as it sends:
+// read() takes the newest frame that it has not given before (waiting for one up to
+// camera_timeout), stamped when it arrived, so a controller slower than the camera never works
+// on frames queued in a driver's or a socket's buffer. A video file or an image sequence is read
+// one frame per read().
 #pragma once
 
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "ijpf/dynamixel/bus.h"
@@ -55,6 +65,9 @@ struct HandConfig {
   std::string camera;               // device index, path or URL; "" or "none": no camera
   std::string calibration;          // OpenCV calibration file (required with a camera)
   int camera_width = 640, camera_height = 480;
+  // The camera's frame rate (frames/s): a live camera's frames further apart than 1.5 periods
+  // count as late or missing.
+  double camera_fps = 30;
   // Where the USB adapter's latency timer is read (configure() refuses a timer that the reply
   // timeout cannot cover).
   std::string sysfs_root = "/sys";
@@ -84,8 +97,12 @@ class DynamixelHand : public hal::Hand {
   hal::Status read(hal::HandReading* reading, hal::CameraFrame* frame) override;
   hal::Status write(const Eigen::VectorXd& goals) override;
 
+  std::vector<std::pair<std::string, double>> counters() const override;
+
   // Bus statistics (faults seen, retried, surfaced).
   const BusCounters& bus_counters() const;
+  // How long read() waits for a live camera's next frame before it reports the camera lost.
+  static constexpr double kCameraTimeout = 1.0;  // s
   const HandConfig& config() const { return config_; }
   bool torque_on() const { return active_; }
 
@@ -95,6 +112,11 @@ class DynamixelHand : public hal::Hand {
   std::vector<std::uint8_t> all_ids() const;
   std::string servo_name(int id) const;
   double now() const;
+  void start_grabber();
+  void stop_grabber();
+  void grab_loop();
+  hal::Status read_frame(hal::CameraFrame* frame);
+  hal::Status check_size(const cv::Mat& img) const;
 
   HandConfig config_;
   const ServoModel* model_ = nullptr;
@@ -106,6 +128,28 @@ class DynamixelHand : public hal::Hand {
   bool configured_ = false, active_ = false;
   hal::Status latched_;  // a hardware error: no motion until deactivate()
   std::chrono::steady_clock::time_point t0_;
+
+  // The live camera's grabber: the newest frame, its arrival (now()) and sequence number.
+  std::thread grabber_;
+  std::atomic<bool> grabbing_{false};
+  mutable std::mutex frame_mutex_;
+  std::condition_variable frame_ready_;
+  cv::Mat latest_;
+  double latest_arrival_ = 0;
+  std::uint64_t latest_seq_ = 0, used_seq_ = 0;
+  bool camera_ended_ = false;
+  // Timing and fault counts for counters().
+  struct Stats {
+    std::uint64_t frames_received = 0, frames_used = 0, frames_skipped = 0, camera_gaps = 0;
+    double frame_age_sum = 0, frame_age_max = 0;
+    std::uint64_t reads = 0, writes = 0;
+    double read_sum = 0, read_max = 0;        // s, the SyncRead of the feedback
+    double period_sum = 0, period_max = 0;    // s, from one write() to the next
+    std::uint64_t periods = 0;
+    double last_write = -1;
+    double last_wake = -1, lead = -1;  // s: write()'s last wake-up; the caller's time from it to the next write()
+  };
+  Stats stats_;  // camera fields under frame_mutex_
 };
 
 }  // namespace ijpf::dynamixel
