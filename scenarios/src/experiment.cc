@@ -125,6 +125,7 @@ RunReport run_experiment(const Scenario& scenario, const RunOptions& o) {
   info.waypoints_total = static_cast<int>(shape.waypoints.size());
   info.hal = backend.hand->name();
   if (backend.grasp) info.grasp = to_json(*backend.grasp);
+  info.hand = backend.hand.get();
   MetricsRecorder metrics(out + "/metrics.json", info, backend.truth.get());
   if (!backend.description.empty() && o.backend.hal != "sim") say(sc.name + ": " + backend.description);
   hal::Hand& hand = *backend.hand;

@@ -282,6 +282,12 @@ void MetricsRecorder::on_path_end(const FollowResult& r) {
   j["stopped"] = r.stopped.empty() ? nlohmann::json() : nlohmann::json(r.stopped);
   j["wall_time_s"] = std::round((now_s() - start_) * 10) / 10;
   j["sim_time_s"] = std::round(stamp_ * 10) / 10;
+  // The backend's own counts (bus faults, camera gaps, latencies): what the hardware did.
+  if (info_.hand) {
+    nlohmann::json c = nlohmann::json::object();
+    for (const auto& [name, value] : info_.hand->counters()) c[name] = value;
+    if (!c.empty()) j["hal_counters"] = c;
+  }
   j["tracking"] = {{"frames", frames_}, {"lost_frames", lost_frames_},
                    {"pose_error_mm", {{"mean", summary_mm(pe, true)["mean"]}, {"max", summary_mm(pe, true)["max"]}}}};
   all_reached_ = waypoints_ > 0 && reached == waypoints_;

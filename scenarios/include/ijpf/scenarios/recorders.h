@@ -105,6 +105,7 @@ struct RunInfo {
   double waypoint_spacing_mm = 0;
   int waypoints_total = 0;      // the shape's (also when the path never starts)
   nlohmann::json grasp;         // what the seed drew for the twin's grasp (to_json(GraspDraw)); null on hardware
+  const hal::Hand* hand = nullptr;  // its counters() go into metrics.json's hal_counters
 };
 
 // metrics.json (the design doc's schema, docs/scenarios.md): identification, the stepwise,
