@@ -485,7 +485,7 @@ TEST(CommandLine, SetupErrorsAreOneLineWithExitCode2) {
   {
     std::ifstream in(kXm);
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    text.replace(text.find("retries: 1"), 10, "retries: many");
+    text.replace(text.find("retries: 2"), 10, "retries: many");
     std::ofstream((dir / "bad.yaml").string()) << text;
   }
   EXPECT_EQ(run({IJPF_BINARY, "servo-check", "--hardware", (dir / "bad.yaml").string()}, &out), 2);
@@ -1162,6 +1162,67 @@ TEST(Emulator, WireTimingGivesRepliesTheirTimeOnTheBus) {
   ASSERT_EQ(bus.exchange(ping(Protocol::k2, 1)).size(), 1u);
   const double s1 = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_GE(s1, 24 * 10 / 57600.0 + 500e-6 + 0.016);
+}
+
+TEST(Emulator, PlantServosReportWhatThePlantSets) {
+  EmulatorSettings s = servos("XM430-W350", {1, 2});
+  s.plant_ids = {1};
+  ServoEmulator emu(s);
+  emu.start();
+  RawBus bus(emu);
+  // Before torque: where the plant put the shaft, its velocity and the load on the horn.
+  // -782 counts/s is -11.46 rpm, -50 units of 0.229 rpm; 0.5 N m at the XM430's 4.1 N m per
+  // 2.3 A is 0.280 A, 104 units of 2.69 mA.
+  emu.set_plant_state(1, 1500.4, -782.0, 0.5);
+  EXPECT_EQ(bus.value(1, 132, 4), 1500);
+  EXPECT_EQ(bus.value(1, 128, 4, true), -50);
+  EXPECT_EQ(bus.value(1, 126, 2, true), 104);
+  emu.set_plant_state(1, 1500.0, 0.0, -0.5);
+  EXPECT_EQ(bus.value(1, 126, 2, true), -104);
+  // Torque on takes the present position as goal; a goal moves nothing by itself (the plant
+  // does), and Moving holds until the plant reports the goal.
+  EXPECT_EQ(bus.write_value(1, 64, 1, 1), 0);
+  EXPECT_EQ(bus.value(1, 116, 4), 1500);
+  EXPECT_EQ(bus.value(1, 122, 1), 0);
+  EXPECT_EQ(bus.write_value(1, 116, 2000, 4), 0);
+  EXPECT_EQ(emu.servo(1).goal, 2000);
+  EXPECT_EQ(bus.value(1, 132, 4), 1500);
+  EXPECT_EQ(bus.value(1, 122, 1), 1);
+  emu.set_plant_state(1, 2000.2, 0.0, 0.0);
+  EXPECT_EQ(bus.value(1, 132, 4), 2000);
+  EXPECT_EQ(bus.value(1, 122, 1), 0);
+  // Servo 2 is an ordinary emulated servo; the plant cannot set it, nor a servo not on the bus.
+  EXPECT_THROW(emu.set_plant_state(2, 1.0, 0.0, 0.0), std::invalid_argument);
+  EXPECT_THROW(emu.set_plant_state(1, NAN, 0.0, 0.0), std::invalid_argument);
+  EmulatorSettings off = servos("XM430-W350", {1});
+  off.plant_ids = {9};
+  EXPECT_THROW(ServoEmulator{off}, std::invalid_argument);
+}
+
+TEST(Faults, TheReplyWindowCoversTheBytesAtTheBaud) {
+  // A SyncRead of the feedback block (126 to 135, 10 bytes) from four XM430s at 57,600 baud:
+  // its request (18 bytes) and the four status packets (21 bytes each) are 102 bytes, 17.7 ms
+  // on the wire, with the Return Delay Time (0.5 ms) and the adapter's 1 ms latency timer: the
+  // last reply comes after 19.2 ms, never sooner. A 10 ms timeout counted from the request
+  // misses it every time; counted beyond the bytes' time (ROBOTIS's SDK's rule, 27.7 ms in all)
+  // it is met.
+  EmulatorSettings es = bus_for(kXm);
+  es.wire_timing = true;
+  es.usb_latency_s = 0.001;
+  ServoEmulator emu(es);
+  emu.start();
+  const std::vector<std::uint8_t> ids = {2, 3, 4, 1};
+  for (int baud : {0, 57600}) {
+    SerialPort port(emu.path(), 57600);
+    Bus b(&port, Protocol::k2, BusSettings{0.01, 0, baud});
+    int ok = 0;
+    for (int i = 0; i < 10; ++i) {
+      std::vector<Bytes> data;
+      ok += b.sync_read(ids, 126, 10, &data).ok();
+    }
+    if (baud == 0) EXPECT_EQ(ok, 0) << "replies came sooner than their bytes take at 57,600 baud";
+    else EXPECT_GE(ok, 9) << "the window beyond the bytes' time was missed (a loaded machine may miss one)";
+  }
 }
 
 }  // namespace
