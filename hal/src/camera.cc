@@ -243,4 +243,19 @@ CameraIntrinsics load_calibration(const std::string& path) {
   return c;
 }
 
+void save_calibration(const std::string& path, const CameraIntrinsics& c) {
+  c.validate();
+  const cv::Mat k = (cv::Mat_<double>(3, 3) << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1);
+  cv::Mat d = cv::Mat::zeros(1, 5, CV_64F);
+  for (std::size_t i = 0; i < c.distortion.size() && i < 5; ++i) d.at<double>(0, static_cast<int>(i)) = c.distortion[i];
+  if (c.distortion.size() > 5) d = cv::Mat(c.distortion, true).reshape(1, 1);
+  try {
+    cv::FileStorage fs(path, cv::FileStorage::WRITE);
+    if (!fs.isOpened()) throw std::runtime_error(path + ": cannot write the calibration file");
+    fs << "image_width" << c.width << "image_height" << c.height << "camera_matrix" << k << "distortion_coefficients" << d;
+  } catch (const cv::Exception& e) {
+    throw std::runtime_error(path + ": cannot write the calibration file (" + one_line(e.msg) + ")");
+  }
+}
+
 }  // namespace ijpf::hal

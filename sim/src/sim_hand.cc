@@ -75,6 +75,16 @@ Status SimHand::read(hal::HandReading* reading, hal::CameraFrame* frame) {
 }
 
 Status SimHand::write(const Eigen::VectorXd& goals) {
+  const Status st = set_goals(goals);
+  if (st.ok()) advance(static_cast<int>(std::lround(settings_.control_period / world_->time_step())));
+  return st;
+}
+
+void SimHand::advance(int steps) {
+  if (world_ && steps > 0) world_->step(steps);
+}
+
+Status SimHand::set_goals(const Eigen::VectorXd& goals) {
   if (!world_) return Status::Error(Status::Code::kNotConfigured, "sim: write before configure");
   if (!active_) return Status::Error(Status::Code::kNotActive, "sim: write while not active");
   if (goals.size() != actuators() || !goals.allFinite())
@@ -87,7 +97,6 @@ Status SimHand::write(const Eigen::VectorXd& goals) {
     if (std::abs(g - world_->servo_present(t)) <= settings_.deadband_ticks * count) g = world_->servo_present(t);
     world_->set_servo_goal(t, g);
   }
-  world_->step(static_cast<int>(std::lround(settings_.control_period / world_->time_step())));
   return Status::Ok();
 }
 

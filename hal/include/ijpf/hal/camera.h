@@ -34,5 +34,8 @@ struct CameraIntrinsics {
 // distortion_coefficients, image_width, image_height. Throws std::invalid_argument naming the
 // file and the missing or bad entry.
 CameraIntrinsics load_calibration(const std::string& path);
+// Writes the intrinsics in that layout (YAML or XML by the file's extension), as
+// load_calibration reads it back. Throws std::runtime_error naming the file if it cannot.
+void save_calibration(const std::string& path, const CameraIntrinsics& intrinsics);
 
 }  // namespace ijpf::hal

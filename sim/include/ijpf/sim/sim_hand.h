@@ -49,6 +49,14 @@ class SimHand : public hal::Hand {
   hal::Status read(hal::HandReading* reading, hal::CameraFrame* frame) override;
   hal::Status write(const Eigen::VectorXd& goals) override;
 
+  // write() in two parts, for a driver that paces the twin itself (the twin server): the goals
+  // as write() takes them (clamped to the grasp's range, the deadband applied against where the
+  // servos are now), and simulated time moved on by `steps` physics steps.
+  hal::Status set_goals(const Eigen::VectorXd& goals);
+  void advance(int steps);
+  const ImageEffects& image_effects() const { return settings_.image; }
+  std::uint64_t seed() const { return settings_.seed; }
+
   // Ground truth, for tests and metrics only (the loop never sees it): the POM in the camera
   // frame, and the world itself.
   Eigen::Isometry3d true_pom_in_camera() const;
