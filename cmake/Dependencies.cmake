@@ -25,3 +25,6 @@ find_package(apriltag 3 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d imgcodecs videoio)
 # The renderer (sim/): OSMesa, off-screen, no display.
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+# The twin server's camera stream (MJPEG over HTTP): cpp-httplib, Debian's HTTP server library,
+# rather than a hand-written one (request parsing, keep-alive, a thread per client).
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)

@@ -233,6 +233,7 @@ void add_bench(CLI::App& app, Run* run) {
   add_bench_table2(*bench, run);
   add_bench_soak(*bench, run);
   add_bench_run(*bench, run);
+  add_bench_hil(*bench, run);
   CLI::App* f = bench->add_subcommand(
       "filter", "Particle filter frequency, timed as in the paper (section IV-E); prints one JSON "
                 "line last");

@@ -1,10 +1,13 @@
 // Subcommands of `ijpf`: each registers its options on the app and returns what runs it.
 #pragma once
 
+#include <sys/types.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace ijpf::cli {
 
@@ -33,6 +36,16 @@ void add_bench_dynamixel(CLI::App& bench, Run* run);
 void add_bench_table2(CLI::App& bench, Run* run);
 // `ijpf bench soak`: one scenario again and again in one process, memory and open files.
 void add_bench_soak(CLI::App& bench, Run* run);
+// A child process (args[0] the program), its stdout and stderr into `log`; throws
+// std::runtime_error naming `who`, the program and the log if it cannot start.
+pid_t spawn_logged(const std::vector<std::string>& args, const std::string& log, const std::string& who);
+// "CPU model, N cores", for BENCHMARKS.md.
+std::string machine();
+
+// `ijpf bench hil`: scenarios through the twin server and the Dynamixel backend, beside --hal sim.
+void add_bench_hil(CLI::App& bench, Run* run);
+// `ijpf twin-server`: the twin behind a servo bus and a camera stream.
+void add_twin_server(CLI::App& app, Run* run);
 // `ijpf bench run`: a whole run on the twin, timed by phase and part.
 void add_bench_run(CLI::App& bench, Run* run);
 

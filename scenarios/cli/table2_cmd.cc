@@ -136,24 +136,7 @@ struct Job {
 double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 // The run as a child process, its stdout and stderr into <dir>.log.
-pid_t spawn(const Job& job) {
-  posix_spawn_file_actions_t fa;
-  if (int rc = posix_spawn_file_actions_init(&fa); rc != 0)
-    throw std::runtime_error(std::string("bench table2: posix_spawn_file_actions_init: ") + std::strerror(rc));
-  const std::string log = job.dir + ".log";
-  int rc = posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (rc == 0) rc = posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  if (rc == 0) {
-    std::vector<char*> argv;
-    for (const auto& a : job.args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
-  }
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw std::runtime_error("bench table2: could not start " + job.args[0] + " for " + job.dir + ": " + std::strerror(rc));
-  return pid;
-}
+pid_t spawn(const Job& job) { return spawn_logged(job.args, job.dir + ".log", "bench table2"); }
 
 // A count from metrics.json as text ("?" when missing or null).
 std::string count_text(double v) { return std::isfinite(v) ? std::to_string(static_cast<long long>(v)) : "?"; }
@@ -191,16 +174,6 @@ double get(const nlohmann::json& j, std::initializer_list<const char*> path) {
   return p->is_number() ? p->get<double>() : NAN;
 }
 
-std::string machine() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line, model = "unknown CPU";
-  while (std::getline(in, line))
-    if (line.rfind("model name", 0) == 0) {
-      model = line.substr(line.find(':') + 2);
-      break;
-    }
-  return model + ", " + std::to_string(sysconf(_SC_NPROCESSORS_ONLN)) + " cores";
-}
 
 // The markdown table and the JSON of one setting.
 void report(const Setting& st, const std::vector<const Row*>& rows, const std::vector<Job>& jobs, const Options& o,
