@@ -74,6 +74,19 @@ target_link_libraries(ijpf_scenario_tests PRIVATE nlohmann_json::nlohmann_json o
 add_dependencies(ijpf_scenario_tests ijpf)
 gtest_discover_tests(ijpf_scenario_tests PROPERTIES LABELS scenario DISCOVERY_TIMEOUT 60)
 
+# Hardware in the loop (label hil): the twin server against the Dynamixel backend in real time,
+# in one process, then one whole scenario through both binaries under bus and camera faults.
+# Each alone on the machine (RUN_SERIAL): real time must not wait for another test's core.
+add_executable(ijpf_twin_server_tests scenario/twin_server_test.cc)
+target_compile_definitions(ijpf_twin_server_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(ijpf_twin_server_tests PRIVATE ijpf::scenarios ijpf::dynamixel ijpf::hal ijpf::sim GTest::gtest_main ijpf_options)
+gtest_discover_tests(ijpf_twin_server_tests PROPERTIES LABELS hil RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
+add_test(NAME hil.heart_small_with_faults
+         COMMAND $<TARGET_FILE:ijpf> bench hil heart_small --seeds 1 --bus-fault-rate 0.01 --frame-fault-rate 0.02
+                 --tolerance 0.5 --out ${CMAKE_CURRENT_BINARY_DIR}/hil-ci
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(hil.heart_small_with_faults PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 600)
+
 # The command line.
 add_test(NAME cli.bench_filter_json
          COMMAND ${CMAKE_COMMAND} -DIJPF=$<TARGET_FILE:ijpf> -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_filter.cmake)

@@ -1,0 +1,130 @@
+// The twin server against the Dynamixel backend, in one process (label hil): the backend's
+// goals move the twin, its camera stream shows the object moving, and under bus and camera
+// faults every position the backend uses is one the twin sent intact.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <thread>
+
+#include "ijpf/dynamixel/dynamixel_hand.h"
+#include "ijpf/hal/tracker.h"
+#include "ijpf/scenarios/hardware.h"
+#include "ijpf/scenarios/scenario.h"
+#include "ijpf/scenarios/twin_server.h"
+#include "ijpf/sim/object_model.h"
+
+namespace ijpf::scenarios {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kTwoPi = 2 * M_PI;
+
+TEST(TwinServer, TheDynamixelBackendMovesTheTwinAndUsesOnlyWhatItSent) {
+  const fs::path dir = fs::temp_directory_path() / ("ijpf_twin_server_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  Scenario sc = load_scenario(IJPF_SOURCE_DIR "/scenarios/heart_small.yaml", {});
+  resolve_files(&sc);
+  const std::string xm = IJPF_SOURCE_DIR "/hal/config/model_o_xm430.yaml";
+  TwinServerOptions so;
+  so.hardware = xm;
+  so.calibration_out = (dir / "palm.yaml").string();
+  so.bus_fault_rate = 0.05;   // of ~150 requests: about 7 answers corrupted, dropped or late
+  so.frame_fault_rate = 0.1;  // of ~200 frames: about 10 dropped and 10 late
+  TwinServer server(sc, so);
+  std::atomic<bool> stop{false};
+  std::thread serving([&] { server.run(stop); });
+
+  HardwareOverrides o;
+  o.port = server.servo_port();
+  o.camera = server.camera_url();
+  o.calibration = so.calibration_out;
+  const dynamixel::HandConfig cfg = load_hardware(xm, o);
+  {
+    dynamixel::DynamixelHand hand(cfg, 0.12);
+    ASSERT_TRUE(hand.configure().ok());
+    // The intrinsics came through the calibration file: the twin's camera.
+    EXPECT_EQ(hand.camera().width, 640);
+    EXPECT_NEAR(hand.camera().fx, hal::CameraIntrinsics{}.fx, 1e-9);
+    ASSERT_TRUE(hand.activate().ok());
+    const sim::ObjectModel object = sim::load_object_model(sc.object);
+    hal::TrackerSettings ts;
+    ts.tag_id = object.tag_id;
+    ts.tag_size = object.tag_size;
+    ts.X_TP = object.X_TP;
+    ts.position_only = true;
+    hal::TagTracker tracker(hand.camera(), ts);
+
+    // What the backend used is what the servos last sent intact (a corrupted reply is never
+    // taken; a late one is drained before the retry).
+    int mismatched = 0, reads = 0, tracked = 0;
+    auto sense = [&](hal::HandReading* r, std::optional<Eigen::Vector3d>* pom) {
+      hal::CameraFrame f;
+      const hal::Status st = hand.read(r, &f);
+      if (!st.ok()) return st;
+      ++reads;
+      for (int i = 0; i < 3; ++i) {
+        const dynamixel::FingerServo& fs = cfg.fingers[static_cast<std::size_t>(i)];
+        const double sent = fs.direction * static_cast<double>(server.servo(fs.id).last_reported - fs.open_count) * kTwoPi / 4096;
+        mismatched += r->positions[i] != sent;
+      }
+      const hal::TrackResult t = tracker.track(f.image);
+      pom->reset();
+      if (t.ok()) *pom = t.X_CP.translation(), ++tracked;
+      return st;
+    };
+    hal::HandReading home;
+    std::optional<Eigen::Vector3d> pom_home;
+    ASSERT_TRUE(sense(&home, &pom_home).ok());
+    ASSERT_TRUE(pom_home.has_value()) << "the tag is not in the stream's first frame";
+    // The grasp is held: the fingers closed (u > 0) on the object.
+    for (int i = 0; i < 3; ++i) EXPECT_GT(home.positions[i], 0.1);
+    // Exploratory moves as identification makes them: 0.03 rad on one finger, held 0.6 s.
+    double moved_max = 0;
+    for (int k = 0; k < 6; ++k) {
+      Eigen::VectorXd goals = home.positions;
+      goals[k % 3] += (k < 3 ? 0.03 : -0.03);
+      hal::HandReading r;
+      std::optional<Eigen::Vector3d> pom;
+      for (int step = 0; step < 5; ++step) {
+        ASSERT_TRUE(hand.write(goals).ok());
+        ASSERT_TRUE(sense(&r, &pom).ok());
+      }
+      // The twin's servo went where the bus sent it (a servo stopped a count or two short by
+      // the tendon's load is still within the deadband of the twin's servo model).
+      for (int i = 0; i < 3; ++i) EXPECT_NEAR(r.positions[i], goals[i], 3 * kTwoPi / 4096) << "move " << k << " finger " << i;
+      if (pom && pom_home) moved_max = std::max(moved_max, (*pom - *pom_home).norm());
+    }
+    // 0.03 rad of one tendon moves the POM by a millimetre or so (the prior's Jacobians: 0.02
+    // to 0.05 rad per mm); the camera shows it.
+    EXPECT_GT(moved_max, 0.3e-3);
+    EXPECT_LT(moved_max, 5e-3);
+    EXPECT_EQ(mismatched, 0);
+    EXPECT_GE(tracked, reads - 2);
+    const auto counters = hand.counters();
+    auto counter = [&](const std::string& name) {
+      for (const auto& [n, v] : counters)
+        if (n == name) return v;
+      ADD_FAILURE() << "no counter " << name;
+      return std::nan("");
+    };
+    // The faults the server made are the ones the backend saw and counted.
+    const TwinServerStats st = server.stats();
+    EXPECT_GT(st.bus_faulted, 0u);
+    EXPECT_GT(counter("bus_failed_attempts"), 0);
+    EXPECT_EQ(counter("bus_failed"), 0);  // every one retried
+    EXPECT_GT(st.frames_dropped + st.frames_late, 0u);
+    EXPECT_GT(counter("camera_frames_received"), counter("camera_frames_used"));
+    EXPECT_GT(counter("camera_gaps"), 0);
+    EXPECT_GT(counter("camera_frame_age_ms_mean"), 0);
+    ASSERT_TRUE(hand.deactivate().ok());
+  }
+  stop = true;
+  serving.join();
+  for (const dynamixel::FingerServo& f : cfg.fingers) EXPECT_FALSE(server.servo(f.id).torque);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace ijpf::scenarios
