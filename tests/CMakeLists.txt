@@ -75,7 +75,9 @@ add_dependencies(ijpf_scenario_tests ijpf)
 gtest_discover_tests(ijpf_scenario_tests PROPERTIES LABELS scenario DISCOVERY_TIMEOUT 60)
 
 # Hardware in the loop (label hil): the twin server against the Dynamixel backend in real time,
-# in one process, then one whole scenario through both binaries under bus and camera faults.
+# in one process, then one whole scenario through both binaries under bus and camera faults: it
+# must complete, with the moves and the path error within twice --hal sim's (through the
+# backend the path error runs 1.1 to 1.9 times sim's, BENCHMARKS.md, so 30% would fail at random).
 # Each alone on the machine (RUN_SERIAL): real time must not wait for another test's core.
 add_executable(ijpf_twin_server_tests scenario/twin_server_test.cc)
 target_compile_definitions(ijpf_twin_server_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -83,7 +85,7 @@ target_link_libraries(ijpf_twin_server_tests PRIVATE ijpf::scenarios ijpf::dynam
 gtest_discover_tests(ijpf_twin_server_tests PROPERTIES LABELS hil RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
 add_test(NAME hil.heart_small_with_faults
          COMMAND $<TARGET_FILE:ijpf> bench hil heart_small --seeds 1 --bus-fault-rate 0.01 --frame-fault-rate 0.02
-                 --tolerance 0.5 --out ${CMAKE_CURRENT_BINARY_DIR}/hil-ci
+                 --tolerance 1 --out ${CMAKE_CURRENT_BINARY_DIR}/hil-ci
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(hil.heart_small_with_faults PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 600)
 
