@@ -160,7 +160,8 @@ int bench_hil(const Options& o) {
       for (const auto& p : {link, ready, summary}) fs::remove(p);
       std::vector<std::string> server_args = with_sets({self, "twin-server", file, "--seed", std::to_string(seed), "--hardware",
                                                         hardware, "--link", link, "--calibration-out", calibration,
-                                                        "--ready-file", ready, "--summary", summary});
+                                                        "--ready-file", ready, "--summary", summary, "--truth",
+                                                        hil_dir + ".truth.csv"});
       if (o.bus_fault_rate > 0) server_args.insert(server_args.end(), {"--bus-fault-rate", std::to_string(o.bus_fault_rate)});
       if (o.jpeg_quality > 0) server_args.insert(server_args.end(), {"--jpeg-quality", std::to_string(o.jpeg_quality)});
       if (o.frame_fault_rate > 0)

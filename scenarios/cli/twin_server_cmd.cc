@@ -128,6 +128,8 @@ void add_twin_server(CLI::App& app, Run* run) {
   c->add_option("--duration", o->duration_s, "Stop after this many wall seconds (0: until Ctrl-C)")->capture_default_str();
   c->add_option("--ready-file", o->ready_file, "Once serving, write the port and the camera URL here (for scripts)");
   c->add_option("--summary", o->summary, "On stop, write the server's counts here (JSON)");
+  c->add_option("--truth", o->server.truth_csv,
+                "Write the POM's true position at each frame here (CSV, with the steady clock a client stamps with)");
   c->add_flag("--quiet", o->quiet, "No progress on stderr");
   c->callback([run, o] {
     *run = [o] {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <fstream>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
@@ -276,6 +277,12 @@ void TwinServer::run(const std::atomic<bool>& stop) {
   const double frame_period = 1.0 / m.o.camera_fps;
   double next_frame = sim0;
   std::uint64_t frame_index = 0;
+  std::ofstream truth;
+  if (!m.o.truth_csv.empty()) {
+    truth.open(m.o.truth_csv);
+    if (!truth) throw std::runtime_error("twin-server: " + m.o.truth_csv + ": cannot write the ground truth");
+    truth << "steady_s,sim_time_s,true_x_mm,true_y_mm,true_z_mm\n";
+  }
   const Clock::time_point t0 = Clock::now();
   Clock::time_point next_report = t0 + std::chrono::seconds(10);
   while (!stop && !hal::stop_requested()) {
@@ -319,6 +326,13 @@ void TwinServer::run(const std::atomic<bool>& stop) {
     if (hand.world().time() + 1e-9 >= next_frame) {
       next_frame += frame_period;
       Snapshot s{sim::twin_scene(hand.world(), false), sim::palm_camera_pose(hand.world()), Clock::now(), ++frame_index};
+      if (truth.is_open()) {
+        const Eigen::Vector3d p = 1e3 * hand.true_pom_in_camera().translation();
+        char line[160];
+        std::snprintf(line, sizeof line, "%.6f,%.4f,%.4f,%.4f,%.4f\n",
+                      std::chrono::duration<double>(s.taken.time_since_epoch()).count(), hand.world().time(), p.x(), p.y(), p.z());
+        truth << line;
+      }
       {
         std::lock_guard<std::mutex> lock(m.snap_mutex);
         if (m.pending) {

@@ -416,6 +416,9 @@ std::vector<std::pair<std::string, double>> DynamixelHand::counters() const {
       {"bus_corrupt", double(b.corrupt)}, {"bus_unexpected", double(b.unexpected)},
       {"bus_failed", double(b.failed)}, {"bus_alerts", double(b.alerts)}, {"bus_status_errors", double(b.status_errors)}};
   auto ms = [](double s) { return std::round(s * 1e5) / 1e2; };
+  // Where this backend's stamps (path.csv's time_s) start on the steady clock, s since boot:
+  // a twin server's ground truth on the same machine lines up with them.
+  c.push_back({"clock_origin_s", std::chrono::duration<double>(t0_.time_since_epoch()).count()});
   c.push_back({"feedback_reads", double(stats_.reads)});
   c.push_back({"feedback_read_ms_mean", stats_.reads ? ms(stats_.read_sum / double(stats_.reads)) : 0});
   c.push_back({"feedback_read_ms_max", ms(stats_.read_max)});

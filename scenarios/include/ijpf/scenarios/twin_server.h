@@ -43,6 +43,10 @@ struct TwinServerOptions {
   double bus_fault_rate = 0;        // per request that asks for replies
   double frame_fault_rate = 0;      // per frame: half of these dropped, half sent late
   double frame_late_s = 0.1;        // how late a late frame is
+  // Ground truth for a rehearsal's analysis: at each camera frame, the steady clock (s since
+  // boot, the clock a client on this machine stamps with), the simulated time and the POM's
+  // true position in the camera frame (mm), as CSV. "" for none.
+  std::string truth_csv;
   std::FILE* progress = nullptr;    // a line on start and every 10 s
 };
 
