@@ -78,14 +78,6 @@ nlohmann::json read_json(const std::string& path) {
   }
 }
 
-double num(const nlohmann::json& j, std::initializer_list<const char*> path) {
-  const nlohmann::json* p = &j;
-  for (const char* k : path) {
-    if (!p->is_object() || !p->contains(k)) return NAN;
-    p = &(*p)[k];
-  }
-  return p->is_number() ? p->get<double>() : NAN;
-}
 
 std::string f3(double v, int digits = 3) {
   if (!std::isfinite(v)) return "-";
@@ -196,8 +188,8 @@ int bench_hil(const Options& o) {
       }
       r.hil = read_json(hil_dir + "/metrics.json");
       r.server = read_json(summary);
-      const double ms = num(r.sim, {"identification", "iterations"}), mh = num(r.hil, {"identification", "iterations"});
-      const double ps = num(r.sim, {"path_error_mm", "mean"}), ph = num(r.hil, {"path_error_mm", "mean"});
+      const double ms = json_number(r.sim, {"identification", "iterations"}), mh = json_number(r.hil, {"identification", "iterations"});
+      const double ps = json_number(r.sim, {"path_error_mm", "mean"}), ph = json_number(r.hil, {"path_error_mm", "mean"});
       r.moves_ok = std::isfinite(ms) && std::isfinite(mh) && std::abs(mh - ms) <= o.tolerance * ms;
       r.path_ok = std::isfinite(ps) && std::isfinite(ph) && std::abs(ph - ps) <= o.tolerance * ps;
       std::fprintf(stderr, "bench hil: %s seed %llu: sim exit %d, %s moves, path error %s mm; dynamixel exit %d, %s moves, path error %s mm\n",
@@ -237,19 +229,19 @@ int bench_hil(const Options& o) {
     const bool ok = r.sim_exit == 0 && r.hil_exit == 0 && r.moves_ok && r.path_ok;
     if (!ok) ++failures;
     auto pair = [&](const char* a, const char* b, int digits) {
-      return f3(num(c, {a}), digits) + " / " + f3(num(c, {b}), digits);
+      return f3(json_number(c, {a}), digits) + " / " + f3(json_number(c, {b}), digits);
     };
-    md << "| " << r.row << " | " << r.seed << " | " << f3(num(r.sim, {"identification", "iterations"}), 0) << " | "
-       << f3(num(r.sim, {"path_error_mm", "mean"})) << " | " << f3(num(r.sim, {"waypoint_error_mm", "mean"})) << " | " << r.hil_exit
-       << " | " << f3(num(r.hil, {"identification", "iterations"}), 0) << " | " << f3(num(r.hil, {"path_error_mm", "mean"})) << " | "
-       << f3(num(r.hil, {"waypoint_error_mm", "mean"})) << " | "
+    md << "| " << r.row << " | " << r.seed << " | " << f3(json_number(r.sim, {"identification", "iterations"}), 0) << " | "
+       << f3(json_number(r.sim, {"path_error_mm", "mean"})) << " | " << f3(json_number(r.sim, {"waypoint_error_mm", "mean"})) << " | " << r.hil_exit
+       << " | " << f3(json_number(r.hil, {"identification", "iterations"}), 0) << " | " << f3(json_number(r.hil, {"path_error_mm", "mean"})) << " | "
+       << f3(json_number(r.hil, {"waypoint_error_mm", "mean"})) << " | "
        << (ok ? "yes" : std::string("no") + (r.moves_ok ? "" : " (moves)") + (r.path_ok ? "" : " (path error)")) << " | "
        << pair("bus_failed_attempts", "bus_transactions", 0) << " | " << pair("feedback_read_ms_mean", "feedback_read_ms_max", 1)
        << " | " << pair("control_period_ms_mean", "control_period_ms_max", 1) << " | "
        << pair("camera_frame_age_ms_mean", "camera_frame_age_ms_max", 1) << " | "
-       << f3(num(r.server, {"frame_latency_ms", "mean"}), 1) << " / " << f3(num(r.server, {"frame_latency_ms", "max"}), 1) << " | "
-       << f3(num(r.server, {"frames_dropped"}), 0) << " / " << f3(num(r.server, {"frames_late"}), 0) << " | "
-       << f3(num(c, {"camera_gaps"}), 0) << " |\n";
+       << f3(json_number(r.server, {"frame_latency_ms", "mean"}), 1) << " / " << f3(json_number(r.server, {"frame_latency_ms", "max"}), 1) << " | "
+       << f3(json_number(r.server, {"frames_dropped"}), 0) << " / " << f3(json_number(r.server, {"frames_late"}), 0) << " | "
+       << f3(json_number(c, {"camera_gaps"}), 0) << " |\n";
     out.push_back({{"scenario", r.scenario}, {"seed", r.seed}, {"sim_exit", r.sim_exit}, {"dynamixel_exit", r.hil_exit},
                    {"server_exit", r.server_exit}, {"within", ok}, {"note", r.note}, {"sim", r.sim}, {"dynamixel", r.hil},
                    {"server", r.server}});

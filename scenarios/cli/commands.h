@@ -6,6 +6,8 @@
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <functional>
+#include <initializer_list>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -39,6 +41,9 @@ void add_bench_soak(CLI::App& bench, Run* run);
 // A child process (args[0] the program), its stdout and stderr into `log`; throws
 // std::runtime_error naming `who`, the program and the log if it cannot start.
 pid_t spawn_logged(const std::vector<std::string>& args, const std::string& log, const std::string& who);
+// A number at a path of keys in a JSON document (metrics.json); NaN when a key is missing or the
+// value is not a number.
+double json_number(const nlohmann::json& j, std::initializer_list<const char*> path);
 // "CPU model, N cores", for BENCHMARKS.md.
 std::string machine();
 

@@ -1,9 +1,10 @@
-// Helpers the bench commands share: a child process with its output in a log, the machine's
-// description for BENCHMARKS.md.
+// Helpers the bench commands share: a child process with its output in a log, a number from
+// metrics.json, the machine's description for BENCHMARKS.md.
 #include <fcntl.h>
 #include <spawn.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -30,6 +31,15 @@ pid_t spawn_logged(const std::vector<std::string>& args, const std::string& log,
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) throw std::runtime_error(who + ": could not start " + args[0] + " (log " + log + "): " + std::strerror(rc));
   return pid;
+}
+
+double json_number(const nlohmann::json& j, std::initializer_list<const char*> path) {
+  const nlohmann::json* p = &j;
+  for (const char* k : path) {
+    if (!p->is_object() || !p->contains(k)) return NAN;
+    p = &(*p)[k];
+  }
+  return p->is_number() ? p->get<double>() : NAN;
 }
 
 std::string machine() {

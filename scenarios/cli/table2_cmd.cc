@@ -165,14 +165,6 @@ std::string pm(const Stat& s, int digits = 3) {
   std::snprintf(b, sizeof b, "%.*f +- %.*f", digits, s.mean, digits, s.std);
   return b;
 }
-double get(const nlohmann::json& j, std::initializer_list<const char*> path) {
-  const nlohmann::json* p = &j;
-  for (const char* k : path) {
-    if (!p->is_object() || !p->contains(k)) return NAN;
-    p = &(*p)[k];
-  }
-  return p->is_number() ? p->get<double>() : NAN;
-}
 
 
 // The markdown table and the JSON of one setting.
@@ -215,19 +207,19 @@ void report(const Setting& st, const std::vector<const Row*>& rows, const std::v
         ok.push_back(m);
       } else {
         std::string why = m.is_object() && m["stopped"].is_string() ? m["stopped"].get<std::string>()
-                          : m.is_object() ? count_text(get(m, {"waypoints_reached"})) + " of " +
-                                                count_text(get(m, {"waypoints_total"})) + " waypoints reached"
+                          : m.is_object() ? count_text(json_number(m, {"waypoints_reached"})) + " of " +
+                                                count_text(json_number(m, {"waypoints_total"})) + " waypoints reached"
                                           : "no metrics.json (exit " + std::to_string(j.exit_code) + ", see " + j.dir + ".log)";
         failures.push_back(std::string(row->label) + " seed " + std::to_string(j.seed) + ": " + why);
       }
     }
     auto col = [&](std::initializer_list<const char*> path) {
       std::vector<double> v;
-      for (const auto& m : ok) v.push_back(get(m, path));
+      for (const auto& m : ok) v.push_back(json_number(m, path));
       return stat(v);
     };
     const Stat moves = col({"identification", "iterations"});
-    for (const auto& m : ok) all_moves.push_back(get(m, {"identification", "iterations"}));
+    for (const auto& m : ok) all_moves.push_back(json_number(m, {"identification", "iterations"}));
     Stat sr[3], lag[3];
     const char* axes[3] = {"x", "y", "z"};
     std::string below_sr, below_lag;
@@ -243,8 +235,8 @@ void report(const Setting& st, const std::vector<const Row*>& rows, const std::v
     const Stat every = col({"resampled_waypoint_error_mm", "mean"});
     if (row->icra)
       for (const auto& m : ok) {
-        const double n = get(m, {"waypoint_error_mm", "count"}), mu = get(m, {"waypoint_error_mm", "mean"}),
-                     sd = get(m, {"waypoint_error_mm", "std"});
+        const double n = json_number(m, {"waypoint_error_mm", "count"}), mu = json_number(m, {"waypoint_error_mm", "mean"}),
+                     sd = json_number(m, {"waypoint_error_mm", "std"});
         if (n > 0 && std::isfinite(mu) && std::isfinite(sd)) icra_n += n, icra_sum += n * mu, icra_sq += n * (sd * sd + mu * mu);
       }
     auto three = [](const Stat* s) { return pm(s[0]) + ", " + pm(s[1]) + ", " + pm(s[2]); };
@@ -372,8 +364,8 @@ int bench_table2(const Options& o, const std::string& command) {
     if (in) {
       const nlohmann::json m = nlohmann::json::parse(in, nullptr, false);
       if (m.is_object())
-        what = count_text(get(m, {"waypoints_reached"})) + "/" + count_text(get(m, {"waypoints_total"})) + " waypoints, " +
-               count_text(get(m, {"identification", "iterations"})) + " moves";
+        what = count_text(json_number(m, {"waypoints_reached"})) + "/" + count_text(json_number(m, {"waypoints_total"})) + " waypoints, " +
+               count_text(json_number(m, {"identification", "iterations"})) + " moves";
     }
     const double left = time_left(jobs, now_s()) / o.jobs;
     std::fprintf(stderr, "[%3zu/%zu] %s %s seed %llu: %s, %.0f s, exit %d; about %.0f min left\n", done, jobs.size(),
