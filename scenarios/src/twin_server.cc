@@ -33,7 +33,6 @@ struct Snapshot {
   std::vector<sim::Drawable> scene;
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
   Clock::time_point taken;
-  std::uint64_t index = 0;
 };
 
 // One encoded frame as the stream sends it.
@@ -276,7 +275,6 @@ void TwinServer::run(const std::atomic<bool>& stop) {
   const double sim0 = hand.world().time();
   const double frame_period = 1.0 / m.o.camera_fps;
   double next_frame = sim0;
-  std::uint64_t frame_index = 0;
   std::ofstream truth;
   if (!m.o.truth_csv.empty()) {
     truth.open(m.o.truth_csv);
@@ -325,7 +323,7 @@ void TwinServer::run(const std::atomic<bool>& stop) {
     }
     if (hand.world().time() + 1e-9 >= next_frame) {
       next_frame += frame_period;
-      Snapshot s{sim::twin_scene(hand.world(), false), sim::palm_camera_pose(hand.world()), Clock::now(), ++frame_index};
+      Snapshot s{sim::twin_scene(hand.world(), false), sim::palm_camera_pose(hand.world()), Clock::now()};
       if (truth.is_open()) {
         const Eigen::Vector3d p = 1e3 * hand.true_pom_in_camera().translation();
         char line[160];

@@ -461,7 +461,6 @@ hal::Status DynamixelHand::write(const Eigen::VectorXd& goals) {
     stats_.period_max = std::max(stats_.period_max, t - stats_.last_write);
   }
   stats_.last_write = t;
-  ++stats_.writes;
   const Status st = bus_->sync_write(e.address, e.size, entries);
   // The servos' time to move, as the twin's write() advances one simulated period.
   // A fixed rate: the next write()'s goals one control period after these. The wait ends early

@@ -142,7 +142,7 @@ class DynamixelHand : public hal::Hand {
   struct Stats {
     std::uint64_t frames_received = 0, frames_used = 0, frames_skipped = 0, camera_gaps = 0;
     double frame_age_sum = 0, frame_age_max = 0;
-    std::uint64_t reads = 0, writes = 0;
+    std::uint64_t reads = 0;
     double read_sum = 0, read_max = 0;        // s, the SyncRead of the feedback
     double period_sum = 0, period_max = 0;    // s, from one write() to the next
     std::uint64_t periods = 0;
