@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <stdexcept>
 
 #include "ijpf/hal/profile.h"
@@ -39,6 +40,7 @@ Status SimHand::configure() {
   const GraspResult g = establish_grasp(*world_, *object_, place, settings_.grasp);
   if (!g.ok) return Status::Error(Status::Code::kFailed, object_->name + ": no grasp: " + g.failure);
   grasp_goals_ = Eigen::Map<const Eigen::VectorXd>(g.servo_goals.data(), g.servo_goals.size());
+  written_counts_.clear();  // the grasp set the goals itself: the next ones are all new
   return Status::Ok();
 }
 
@@ -91,11 +93,18 @@ Status SimHand::set_goals(const Eigen::VectorXd& goals) {
     return Status::Error(Status::Code::kBadInput, "sim: goals must be " + std::to_string(actuators()) +
                                                       " finite servo angles");
   const double count = 2 * M_PI / settings_.world.servo.counts_per_rev;
+  written_counts_.resize(static_cast<std::size_t>(actuators()), std::numeric_limits<long long>::min());
   for (int t = 0; t < actuators(); ++t) {
-    double g = std::clamp(goals[t], grasp_goals_[t] - settings_.goal_range, grasp_goals_[t] + settings_.goal_range);
-    // A servo's deadband: a goal this close to where it is does not move it.
-    if (std::abs(g - world_->servo_present(t)) <= settings_.deadband_ticks * count) g = world_->servo_present(t);
-    world_->set_servo_goal(t, g);
+    const double g = std::clamp(goals[t], grasp_goals_[t] - settings_.goal_range, grasp_goals_[t] + settings_.goal_range);
+    // What the servo receives: whole counts. The same goal again changes nothing.
+    const long long c = std::llround(g / count);
+    if (c == written_counts_[static_cast<std::size_t>(t)]) continue;
+    written_counts_[static_cast<std::size_t>(t)] = c;
+    // A servo's deadband: a new goal this close to where it is does not move it.
+    const double present = world_->servo_present(t);
+    world_->set_servo_goal(t, std::abs(static_cast<double>(c) * count - present) <= (settings_.deadband_ticks + 1e-9) * count
+                                  ? present
+                                  : static_cast<double>(c) * count);
   }
   return Status::Ok();
 }

@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "ijpf/hal/hand.h"
 #include "ijpf/sim/grasp.h"
@@ -24,7 +25,10 @@ struct SimHandSettings {
   std::uint64_t seed = 1;         // the pixel noise
   double control_period = 0.12;   // s of simulated time per write()
   double goal_range = 0.6;        // rad: goals are clamped to the grasp's goals +- this
-  int deadband_ticks = 0;         // a goal within this many counts of the present position is not moved to
+  // A goal within this many counts of the present position is not moved to. A servo only ever
+  // receives whole counts, so the deadband is judged on the goal rounded to counts, when that
+  // goal changes (the same goal written again, as a hold does, is not judged again).
+  int deadband_ticks = 0;
   // This trial's grasp, as a person handing the object over and the object's own variation make
   // it differ from trial to trial (drawn per seed by the scenario; these defaults: the object's
   // own placement, friction and mass). Servo zero offsets: world.servo.zero_offset_counts.
@@ -50,8 +54,9 @@ class SimHand : public hal::Hand {
   hal::Status write(const Eigen::VectorXd& goals) override;
 
   // write() in two parts, for a driver that paces the twin itself (the twin server): the goals
-  // as write() takes them (clamped to the grasp's range, the deadband applied against where the
-  // servos are now), and simulated time moved on by `steps` physics steps.
+  // as write() takes them (clamped to the grasp's range, rounded to whole counts, and a changed
+  // goal within the deadband of where the servo is now not moved to), and simulated time moved
+  // on by `steps` physics steps.
   hal::Status set_goals(const Eigen::VectorXd& goals);
   void advance(int steps);
   const ImageEffects& image_effects() const { return settings_.image; }
@@ -74,6 +79,7 @@ class SimHand : public hal::Hand {
   std::unique_ptr<HandWorld> world_;
   std::unique_ptr<Renderer> renderer_;
   Eigen::VectorXd grasp_goals_;
+  std::vector<long long> written_counts_;  // the last goal each servo was given, whole counts (encoder frame)
   bool active_ = false;
 };
 
