@@ -5,6 +5,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
@@ -283,14 +284,34 @@ void TwinServer::run(const std::atomic<bool>& stop) {
   }
   const Clock::time_point t0 = Clock::now();
   Clock::time_point next_report = t0 + std::chrono::seconds(10);
+  const int lockstep_steps = m.o.lockstep_s > 0 ? std::max(1, static_cast<int>(std::lround(m.o.lockstep_s / dt))) : 0;
+  int budget = 0;                 // lockstep: physics steps left for the last goal packet
+  std::uint64_t goal_packets = 0;  // lockstep: the first finger's goal writes taken
+  Clock::time_point next_still_frame = t0;
   while (!stop && !hal::stop_requested()) {
+    if (lockstep_steps > 0 && budget == 0) {
+      const std::uint64_t w = m.emu->servo(m.hw.fingers.front().id).goal_writes;
+      if (w > goal_packets) {
+        goal_packets = w;
+        budget = lockstep_steps;
+      } else {
+        // Stopped: the camera goes on showing the still twin.
+        if (Clock::now() >= next_still_frame) {
+          next_still_frame = Clock::now() + as_duration(frame_period);
+          next_frame = hand.world().time();
+        } else {
+          std::this_thread::sleep_for(std::chrono::microseconds(200));
+          continue;
+        }
+      }
+    }
     const double target = sim0 + m.o.speed * seconds_since(t0);
     const double now_sim = hand.world().time();
-    if (now_sim >= target) {
+    if (lockstep_steps == 0 && now_sim >= target) {
       std::this_thread::sleep_until(t0 + as_duration((now_sim + dt - sim0) / m.o.speed));
       continue;
     }
-    {
+    if (lockstep_steps == 0) {
       std::lock_guard<std::mutex> lock(m.stats_mutex);
       m.stats.max_lag_s = std::max(m.stats.max_lag_s, target - now_sim);
     }
@@ -309,7 +330,8 @@ void TwinServer::run(const std::atomic<bool>& stop) {
     if (changed && released) {
       if (hal::Status st = hand.set_goals(goals); !st.ok()) throw std::runtime_error("twin-server: " + st.message);
     }
-    hand.advance(1);
+    if (budget > 0 || lockstep_steps == 0) hand.advance(1);
+    if (budget > 0 && --budget == 0) next_frame = hand.world().time();  // the frame of where it stopped
     // The twin's shafts back to the bus.
     for (int i = 0; i < n; ++i) {
       const dynamixel::FingerServo& f = m.hw.fingers[static_cast<std::size_t>(i)];
@@ -322,7 +344,7 @@ void TwinServer::run(const std::atomic<bool>& stop) {
       m.emu->set_plant_state(f.id, static_cast<double>(f.open_count) + f.direction * angle * counts_per_rad, velocity, load);
     }
     if (hand.world().time() + 1e-9 >= next_frame) {
-      next_frame += frame_period;
+      next_frame = lockstep_steps > 0 ? std::numeric_limits<double>::infinity() : next_frame + frame_period;
       Snapshot s{sim::twin_scene(hand.world(), false), sim::palm_camera_pose(hand.world()), Clock::now()};
       if (truth.is_open()) {
         const Eigen::Vector3d p = 1e3 * hand.true_pom_in_camera().translation();

@@ -1199,6 +1199,26 @@ TEST(Emulator, PlantServosReportWhatThePlantSets) {
   EXPECT_THROW(ServoEmulator{off}, std::invalid_argument);
 }
 
+TEST(Emulator, EveryPacketThatSetsGoalPositionIsCounted) {
+  // The twin server's lockstep advances the twin once per goal packet: a packet that writes Goal
+  // Position counts even when it repeats the goal (a hold); torque coming on (which takes the
+  // present position as goal inside the servo) and other registers do not.
+  EmulatorSettings s = servos("XM430-W350", {1});
+  s.plant_ids = {1};
+  ServoEmulator emu(s);
+  emu.start();
+  RawBus bus(emu);
+  emu.set_plant_state(1, 1500.0, 0.0, 0.0);
+  EXPECT_EQ(bus.write_value(1, 64, 1, 1), 0);
+  EXPECT_EQ(emu.servo(1).goal_writes, 0u);
+  EXPECT_EQ(bus.write_value(1, 116, 1600, 4), 0);
+  EXPECT_EQ(bus.write_value(1, 116, 1600, 4), 0);
+  EXPECT_EQ(emu.servo(1).goal_writes, 2u);
+  EXPECT_EQ(bus.write_value(1, 112, 20, 4), 0);  // Profile Velocity
+  EXPECT_EQ(emu.servo(1).goal_writes, 2u);
+  EXPECT_EQ(emu.servo(1).goal, 1600);
+}
+
 TEST(Faults, TheReplyWindowCoversTheBytesAtTheBaud) {
   // A SyncRead of the feedback block (126 to 135, 10 bytes) from four XM430s at 57,600 baud:
   // its request (18 bytes) and the four status packets (21 bytes each) are 102 bytes, 17.7 ms

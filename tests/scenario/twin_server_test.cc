@@ -1,9 +1,11 @@
 // The twin server against the Dynamixel backend, in one process (label hil): the backend's
 // goals move the twin, its camera stream shows the object moving, and under bus and camera
-// faults every position the backend uses is one the twin sent intact.
+// faults every position the backend uses is one the twin sent intact; in lockstep, the twin
+// moves one control period per goal packet.
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <thread>
@@ -123,6 +125,84 @@ TEST(TwinServer, TheDynamixelBackendMovesTheTwinAndUsesOnlyWhatItSent) {
   stop = true;
   serving.join();
   for (const dynamixel::FingerServo& f : cfg.fingers) EXPECT_FALSE(server.servo(f.id).torque);
+  fs::remove_all(dir);
+}
+
+TEST(TwinServer, InLockstepTheTwinMovesOneControlPeriodPerGoalPacket) {
+  // The diagnostic mode: physics stands still until a goal packet comes, then advances exactly
+  // the client's control period. However long the client takes, simulated time is the number
+  // of packets times the period, and the camera shows where the twin stopped.
+  const fs::path dir = fs::temp_directory_path() / ("ijpf_twin_lockstep_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  Scenario sc = load_scenario(IJPF_SOURCE_DIR "/scenarios/heart_small.yaml", {});
+  resolve_files(&sc);
+  const std::string xm = IJPF_SOURCE_DIR "/hal/config/model_o_xm430.yaml";
+  TwinServerOptions so;
+  so.hardware = xm;
+  so.calibration_out = (dir / "palm.yaml").string();
+  so.lockstep_s = 0.12;
+  TwinServer server(sc, so);
+  std::atomic<bool> stop{false};
+  std::thread serving([&] { server.run(stop); });
+  HardwareOverrides o;
+  o.port = server.servo_port();
+  o.camera = server.camera_url();
+  o.calibration = so.calibration_out;
+  const dynamixel::HandConfig cfg = load_hardware(xm, o);
+  int packets = 0;
+  double moved = 0, still = 0;
+  {
+    dynamixel::DynamixelHand hand(cfg, 0.12);
+    ASSERT_TRUE(hand.configure().ok());
+    ASSERT_TRUE(hand.activate().ok());
+    const sim::ObjectModel object = sim::load_object_model(sc.object);
+    hal::TrackerSettings ts;
+    ts.tag_id = object.tag_id;
+    ts.tag_size = object.tag_size;
+    ts.X_TP = object.X_TP;
+    ts.position_only = true;
+    hal::TagTracker tracker(hand.camera(), ts);
+    auto sense = [&](hal::HandReading* r) -> std::optional<Eigen::Vector3d> {
+      hal::CameraFrame f;
+      if (!hand.read(r, &f).ok()) return std::nullopt;
+      const hal::TrackResult t = tracker.track(f.image);
+      if (!t.ok()) return std::nullopt;
+      return t.X_CP.translation();
+    };
+    hal::HandReading home;
+    const std::optional<Eigen::Vector3d> p0 = sense(&home);
+    ASSERT_TRUE(p0.has_value());
+    // A wait with no packet: the twin stands still.
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    hal::HandReading r;
+    const std::optional<Eigen::Vector3d> p1 = sense(&r);
+    ASSERT_TRUE(p1.has_value());
+    still = (*p1 - *p0).norm();
+    // Two moves, each written three times (a hold: three packets).
+    for (int k = 0; k < 2; ++k) {
+      Eigen::VectorXd goals = home.positions;
+      goals[k] += 0.03;
+      for (int i = 0; i < 3; ++i) {
+        ASSERT_TRUE(hand.write(goals).ok());
+        ++packets;
+        const std::optional<Eigen::Vector3d> p = sense(&r);
+        ASSERT_TRUE(p.has_value());
+        moved = std::max(moved, (*p - *p0).norm());
+      }
+    }
+    ASSERT_TRUE(hand.deactivate().ok());
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  stop = true;
+  serving.join();
+  const TwinServerStats st = server.stats();
+  EXPECT_EQ(server.servo(cfg.fingers.front().id).goal_writes, static_cast<std::uint64_t>(packets));
+  EXPECT_NEAR(st.sim_time_s, packets * 0.12, 2e-3);  // a physics step either way
+  EXPECT_GT(st.wall_time_s, st.sim_time_s + 0.5);   // the client's own pace, and the waits
+  // Standing still, two frames differ by tracker noise only (about 0.005 mm); a 0.03 rad move
+  // of one tendon carries the POM a millimetre or so.
+  EXPECT_LT(still, 0.03e-3);
+  EXPECT_GT(moved, 0.3e-3);
   fs::remove_all(dir);
 }
 

@@ -457,6 +457,7 @@ std::uint8_t ServoEmulator::write_table(Servo& s, std::uint16_t address, const B
   if (touched_entry(goal)) {
     const Register& r = *model_->register_at(goal.address);
     s.state.goal = value_of(s.table, r);
+    ++s.state.goal_writes;
   }
   return 0;
 }

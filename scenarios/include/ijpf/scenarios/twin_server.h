@@ -38,6 +38,10 @@ struct TwinServerOptions {
   double camera_fps = 30;           // frames/s
   int jpeg_quality = 95;
   double speed = 1.0;               // simulated seconds per wall second (1: real time)
+  // A diagnostic, not a hand: when > 0, physics does not follow the wall clock but advances this
+  // many simulated seconds per goal packet (the client's control period), then stops, and the
+  // camera shows the stopped twin. The client then sees the world as `--hal sim` does.
+  double lockstep_s = 0;
   bool wire_timing = true;          // replies when a real bus and USB adapter would give them
   double usb_latency_s = 0.001;     // the adapter's latency timer (ROBOTIS's recommended 1 ms)
   double bus_fault_rate = 0;        // per request that asks for replies

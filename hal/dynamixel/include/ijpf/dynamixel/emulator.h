@@ -82,6 +82,7 @@ struct EmulatedServo {
   double velocity = 0;         // counts per second, signed, while it moves
   bool plant = false;          // moved by a plant outside (EmulatorSettings::plant_ids)
   double plant_load_nm = 0;    // the plant's output torque on the horn, counter-clockwise positive
+  std::uint64_t goal_writes = 0;  // writes (Write, Sync, Bulk, Action) that set Goal Position
 };
 
 struct EmulatorCounters {
