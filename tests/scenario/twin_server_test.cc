@@ -8,10 +8,13 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
+#include <memory>
 #include <thread>
 
 #include "ijpf/dynamixel/dynamixel_hand.h"
 #include "ijpf/hal/tracker.h"
+#include "ijpf/scenarios/experiment.h"
 #include "ijpf/scenarios/hardware.h"
 #include "ijpf/scenarios/scenario.h"
 #include "ijpf/scenarios/twin_server.h"
@@ -22,27 +25,55 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr double kTwoPi = 2 * M_PI;
+constexpr const char* kXm430 = IJPF_SOURCE_DIR "/hal/config/model_o_xm430.yaml";
+
+// The small heart's twin served on a pty and a camera URL (options beyond the defaults from
+// `tune`), and the XM430 hardware file pointed at them.
+struct ServedTwin {
+  ServedTwin(const std::string& name, const std::function<void(TwinServerOptions*)>& tune)
+      : dir(fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()))) {
+    fs::create_directories(dir);
+    sc = load_scenario(IJPF_SOURCE_DIR "/scenarios/heart_small.yaml", {});
+    resolve_files(&sc);
+    so.hardware = kXm430;
+    so.calibration_out = (dir / "palm.yaml").string();
+    tune(&so);
+    server = std::make_unique<TwinServer>(sc, so);
+    serving = std::thread([this] { server->run(stop); });
+    HardwareOverrides o;
+    o.port = server->servo_port();
+    o.camera = server->camera_url();
+    o.calibration = so.calibration_out;
+    cfg = load_hardware(kXm430, o);
+  }
+  ~ServedTwin() {
+    finish();
+    fs::remove_all(dir);
+  }
+  void finish() {
+    stop = true;
+    if (serving.joinable()) serving.join();
+  }
+  std::unique_ptr<hal::TagTracker> tracker(const hal::Hand& hand) const {
+    return make_tracker(hand, sim::load_object_model(sc.object), 3, true);
+  }
+
+  fs::path dir;
+  Scenario sc;
+  TwinServerOptions so;
+  std::unique_ptr<TwinServer> server;
+  std::atomic<bool> stop{false};
+  std::thread serving;
+  dynamixel::HandConfig cfg;
+};
 
 TEST(TwinServer, TheDynamixelBackendMovesTheTwinAndUsesOnlyWhatItSent) {
-  const fs::path dir = fs::temp_directory_path() / ("ijpf_twin_server_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  Scenario sc = load_scenario(IJPF_SOURCE_DIR "/scenarios/heart_small.yaml", {});
-  resolve_files(&sc);
-  const std::string xm = IJPF_SOURCE_DIR "/hal/config/model_o_xm430.yaml";
-  TwinServerOptions so;
-  so.hardware = xm;
-  so.calibration_out = (dir / "palm.yaml").string();
-  so.bus_fault_rate = 0.05;   // of ~150 requests: about 7 answers corrupted, dropped or late
-  so.frame_fault_rate = 0.1;  // of ~200 frames: about 10 dropped and 10 late
-  TwinServer server(sc, so);
-  std::atomic<bool> stop{false};
-  std::thread serving([&] { server.run(stop); });
-
-  HardwareOverrides o;
-  o.port = server.servo_port();
-  o.camera = server.camera_url();
-  o.calibration = so.calibration_out;
-  const dynamixel::HandConfig cfg = load_hardware(xm, o);
+  ServedTwin twin("ijpf_twin_server", [](TwinServerOptions* so) {
+    so->bus_fault_rate = 0.05;   // of ~150 requests: about 7 answers corrupted, dropped or late
+    so->frame_fault_rate = 0.1;  // of ~200 frames: about 10 dropped and 10 late
+  });
+  TwinServer& server = *twin.server;
+  const dynamixel::HandConfig& cfg = twin.cfg;
   {
     dynamixel::DynamixelHand hand(cfg, 0.12);
     ASSERT_TRUE(hand.configure().ok());
@@ -50,13 +81,7 @@ TEST(TwinServer, TheDynamixelBackendMovesTheTwinAndUsesOnlyWhatItSent) {
     EXPECT_EQ(hand.camera().width, 640);
     EXPECT_NEAR(hand.camera().fx, hal::CameraIntrinsics{}.fx, 1e-9);
     ASSERT_TRUE(hand.activate().ok());
-    const sim::ObjectModel object = sim::load_object_model(sc.object);
-    hal::TrackerSettings ts;
-    ts.tag_id = object.tag_id;
-    ts.tag_size = object.tag_size;
-    ts.X_TP = object.X_TP;
-    ts.position_only = true;
-    hal::TagTracker tracker(hand.camera(), ts);
+    const std::unique_ptr<hal::TagTracker> tracker = twin.tracker(hand);
 
     // What the backend used is what the servos last sent intact (a corrupted reply is never
     // taken; a late one is drained before the retry).
@@ -71,7 +96,7 @@ TEST(TwinServer, TheDynamixelBackendMovesTheTwinAndUsesOnlyWhatItSent) {
         const double sent = fs.direction * static_cast<double>(server.servo(fs.id).last_reported - fs.open_count) * kTwoPi / 4096;
         mismatched += r->positions[i] != sent;
       }
-      const hal::TrackResult t = tracker.track(f.image);
+      const hal::TrackResult t = tracker->track(f.image);
       pom->reset();
       if (t.ok()) *pom = t.X_CP.translation(), ++tracked;
       return st;
@@ -122,50 +147,27 @@ TEST(TwinServer, TheDynamixelBackendMovesTheTwinAndUsesOnlyWhatItSent) {
     EXPECT_GT(counter("camera_frame_age_ms_mean"), 0);
     ASSERT_TRUE(hand.deactivate().ok());
   }
-  stop = true;
-  serving.join();
+  twin.finish();
   for (const dynamixel::FingerServo& f : cfg.fingers) EXPECT_FALSE(server.servo(f.id).torque);
-  fs::remove_all(dir);
 }
 
 TEST(TwinServer, InLockstepTheTwinMovesOneControlPeriodPerGoalPacket) {
   // The diagnostic mode: physics stands still until a goal packet comes, then advances exactly
   // the client's control period. However long the client takes, simulated time is the number
   // of packets times the period, and the camera shows where the twin stopped.
-  const fs::path dir = fs::temp_directory_path() / ("ijpf_twin_lockstep_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  Scenario sc = load_scenario(IJPF_SOURCE_DIR "/scenarios/heart_small.yaml", {});
-  resolve_files(&sc);
-  const std::string xm = IJPF_SOURCE_DIR "/hal/config/model_o_xm430.yaml";
-  TwinServerOptions so;
-  so.hardware = xm;
-  so.calibration_out = (dir / "palm.yaml").string();
-  so.lockstep_s = 0.12;
-  TwinServer server(sc, so);
-  std::atomic<bool> stop{false};
-  std::thread serving([&] { server.run(stop); });
-  HardwareOverrides o;
-  o.port = server.servo_port();
-  o.camera = server.camera_url();
-  o.calibration = so.calibration_out;
-  const dynamixel::HandConfig cfg = load_hardware(xm, o);
+  ServedTwin twin("ijpf_twin_lockstep", [](TwinServerOptions* so) { so->lockstep_s = 0.12; });
+  const dynamixel::HandConfig& cfg = twin.cfg;
   int packets = 0;
   double moved = 0, still = 0;
   {
     dynamixel::DynamixelHand hand(cfg, 0.12);
     ASSERT_TRUE(hand.configure().ok());
     ASSERT_TRUE(hand.activate().ok());
-    const sim::ObjectModel object = sim::load_object_model(sc.object);
-    hal::TrackerSettings ts;
-    ts.tag_id = object.tag_id;
-    ts.tag_size = object.tag_size;
-    ts.X_TP = object.X_TP;
-    ts.position_only = true;
-    hal::TagTracker tracker(hand.camera(), ts);
+    const std::unique_ptr<hal::TagTracker> tracker = twin.tracker(hand);
     auto sense = [&](hal::HandReading* r) -> std::optional<Eigen::Vector3d> {
       hal::CameraFrame f;
       if (!hand.read(r, &f).ok()) return std::nullopt;
-      const hal::TrackResult t = tracker.track(f.image);
+      const hal::TrackResult t = tracker->track(f.image);
       if (!t.ok()) return std::nullopt;
       return t.X_CP.translation();
     };
@@ -193,17 +195,15 @@ TEST(TwinServer, InLockstepTheTwinMovesOneControlPeriodPerGoalPacket) {
     ASSERT_TRUE(hand.deactivate().ok());
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  stop = true;
-  serving.join();
-  const TwinServerStats st = server.stats();
-  EXPECT_EQ(server.servo(cfg.fingers.front().id).goal_writes, static_cast<std::uint64_t>(packets));
+  twin.finish();
+  const TwinServerStats st = twin.server->stats();
+  EXPECT_EQ(twin.server->servo(cfg.fingers.front().id).goal_writes, static_cast<std::uint64_t>(packets));
   EXPECT_NEAR(st.sim_time_s, packets * 0.12, 2e-3);  // a physics step either way
   EXPECT_GT(st.wall_time_s, st.sim_time_s + 0.5);   // the client's own pace, and the waits
   // Standing still, two frames differ by tracker noise only (about 0.005 mm); a 0.03 rad move
   // of one tendon carries the POM a millimetre or so.
   EXPECT_LT(still, 0.03e-3);
   EXPECT_GT(moved, 0.3e-3);
-  fs::remove_all(dir);
 }
 
 }  // namespace
