@@ -1,5 +1,6 @@
 // The twin behind hal::Hand (issue 5): lifecycle order, statuses for bad input, servo goals
-// quantized to encoder counts, frames of the camera's size on the simulated clock.
+// quantized to encoder counts and judged by the deadband as whole counts, frames of the
+// camera's size on the simulated clock.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -62,6 +63,33 @@ TEST(SimHand, LifecycleReadWriteAndStatuses) {
   EXPECT_EQ(hand.write(Eigen::VectorXd::Zero(2)).code, hal::Status::Code::kBadInput);
   EXPECT_TRUE(hand.deactivate().ok());
   EXPECT_EQ(hand.write(goal).code, hal::Status::Code::kNotActive);
+}
+
+TEST(SimHand, TheDeadbandIsJudgedOnTheWholeCountsAServoReceives) {
+  // A servo is sent whole counts: a goal 1.4 counts past it arrives as 1 count, inside a 1-count
+  // deadband, and does not move it; 2.4 counts arrives as 2, outside, and it goes there. The
+  // twin server passes goals on in whole counts, so --hal sim must judge them the same way.
+  SimHandSettings s = settings("red_hexagon");
+  s.deadband_ticks = 1;
+  SimHand hand(s);
+  ASSERT_TRUE(hand.configure().ok());
+  ASSERT_TRUE(hand.activate().ok());
+  const double count = 2 * M_PI / 4096;
+  hal::HandReading start, after;
+  ASSERT_TRUE(hand.read(&start, nullptr).ok());
+  Eigen::VectorXd goal = start.positions;
+  goal[1] += 1.4 * count;
+  ASSERT_TRUE(hand.write(goal).ok());
+  ASSERT_TRUE(hand.read(&after, nullptr).ok());
+  EXPECT_NEAR(after.positions[1], start.positions[1], 1e-9);
+  goal[1] = start.positions[1] + 2.4 * count;
+  ASSERT_TRUE(hand.write(goal).ok());
+  ASSERT_TRUE(hand.read(&after, nullptr).ok());
+  EXPECT_NEAR(after.positions[1] - start.positions[1], 2 * count, 1e-9);
+  // Held: the same goal again leaves it where it went.
+  ASSERT_TRUE(hand.write(goal).ok());
+  ASSERT_TRUE(hand.read(&after, nullptr).ok());
+  EXPECT_NEAR(after.positions[1] - start.positions[1], 2 * count, 1e-9);
 }
 
 TEST(SimHand, AMissingObjectIsAFailedConfigureNamingTheFile) {
