@@ -118,8 +118,7 @@ void add_twin_server(CLI::App& app, Run* run) {
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
   c->add_option("--lockstep", o->server.lockstep_s,
-                 "Diagnostic: advance physics this many simulated seconds per goal packet (the client's control period) instead of following the wall clock")
-      ->check(CLI::NonNegativeNumber);
+                 "Diagnostic: advance physics this many simulated seconds per goal packet (the client's control period) instead of following the wall clock");
   c->add_option("--speed", o->server.speed, "Simulated seconds per wall second (1: real time, as a physical hand)")
       ->capture_default_str();
   c->add_flag("--no-wire-timing", o->no_wire_timing, "Reply at once instead of at the bus's and USB adapter's timing");

@@ -83,6 +83,8 @@ TwinServer::TwinServer(const Scenario& scenario, TwinServerOptions options) : im
   resolve_files(&m.sc);
   auto bad = [](const std::string& what) { throw std::invalid_argument("twin-server: " + what); };
   if (!(m.o.speed > 0 && m.o.speed <= 100)) bad("--speed: expected above 0, at most 100");
+  if (!(m.o.lockstep_s >= 0 && m.o.lockstep_s <= 10)) bad("--lockstep: expected 0 (off) or the client's control period, at most 10 s");
+  if (m.o.lockstep_s > 0 && m.o.speed != 1) bad("--lockstep leaves the wall clock out: --speed has no meaning with it");
   if (!(m.o.camera_fps >= 1 && m.o.camera_fps <= 120)) bad("--camera-fps: expected 1 to 120");
   if (!(m.o.bus_fault_rate >= 0 && m.o.bus_fault_rate <= 1)) bad("--bus-fault-rate: expected 0 to 1");
   if (!(m.o.frame_fault_rate >= 0 && m.o.frame_fault_rate <= 1)) bad("--frame-fault-rate: expected 0 to 1");

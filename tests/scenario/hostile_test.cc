@@ -11,6 +11,7 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -73,6 +74,15 @@ TEST_F(Hostile, SeedsAreWholeNumbersOfSixtyFourBitsOrAnError) {
                                      std::string("bench filter"), std::string("bench identify"), std::string("prior"),
                                      std::string("servo-emulator")})
     expect_one_line_error(ijpf(command + " --seed -1"), {"--seed", "expected a whole number from 0 to 18446744073709551615", "-1"});
+}
+
+TEST_F(Hostile, TwinServerSettingsOutOfRangeAreNamedBeforeAnythingStarts) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--lockstep -1", "--lockstep"}, {"--lockstep nan", "--lockstep"}, {"--lockstep 0.12 --speed 2", "--speed"},
+      {"--speed 0", "--speed"}, {"--camera-fps 500", "--camera-fps"}};
+  for (const auto& [args, named] : cases)
+    expect_one_line_error(ijpf("twin-server " + kHeart + " " + args + " --link " + (dir_ / "pty").string()), {named});
+  EXPECT_FALSE(fs::exists(dir_ / "pty"));
 }
 
 TEST_F(Hostile, APriorThatCannotBeIdentifiedIsRefused) {
