@@ -317,7 +317,8 @@ void TwinServer::run(const std::atomic<bool>& stop) {
       std::lock_guard<std::mutex> lock(m.stats_mutex);
       m.stats.max_lag_s = std::max(m.stats.max_lag_s, target - now_sim);
     }
-    // The bus's goals into the twin (only when they change: the deadband is judged then).
+    // The bus's goals into the twin, only when they change (SimHand judges the deadband on a
+    // change too; this spares set_goals on every physics step).
     bool changed = false;
     for (int i = 0; i < n; ++i) {
       const dynamixel::FingerServo& f = m.hw.fingers[static_cast<std::size_t>(i)];
