@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "ijpf/scenarios/process.h"
+
 namespace ijpf::cli {
 
 using Run = std::function<int()>;
@@ -38,14 +40,10 @@ void add_bench_dynamixel(CLI::App& bench, Run* run);
 void add_bench_table2(CLI::App& bench, Run* run);
 // `ijpf bench soak`: one scenario again and again in one process, memory and open files.
 void add_bench_soak(CLI::App& bench, Run* run);
-// A child process (args[0] the program), its stdout and stderr into `log`; throws
-// std::runtime_error naming `who`, the program and the log if it cannot start.
-pid_t spawn_logged(const std::vector<std::string>& args, const std::string& log, const std::string& who);
-// A number at a path of keys in a JSON document (metrics.json); NaN when a key is missing or the
-// value is not a number.
-double json_number(const nlohmann::json& j, std::initializer_list<const char*> path);
-// "CPU model, N cores", for BENCHMARKS.md.
-std::string machine();
+// Child processes, metrics.json's numbers, the machine's description: ijpf/scenarios/process.h.
+using scenarios::json_number;
+using scenarios::machine;
+using scenarios::spawn_logged;
 
 // `ijpf bench hil`: scenarios through the twin server and the Dynamixel backend, beside --hal sim.
 void add_bench_hil(CLI::App& bench, Run* run);
@@ -53,5 +51,7 @@ void add_bench_hil(CLI::App& bench, Run* run);
 void add_twin_server(CLI::App& app, Run* run);
 // `ijpf bench run`: a whole run on the twin, timed by phase and part.
 void add_bench_run(CLI::App& bench, Run* run);
+// `ijpf sweep`, `ijpf sweep-task` and `ijpf report` (docs/sweeps.md).
+void add_sweep(CLI::App& app, Run* run);
 
 }  // namespace ijpf::cli

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   ijpf::cli::add_run(app, &run);
   ijpf::cli::add_servo(app, &run);
   ijpf::cli::add_twin_server(app, &run);
+  ijpf::cli::add_sweep(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -26,7 +26,10 @@
 
 #include "commands.h"
 #include "ijpf/filter/io.h"
+#include "ijpf/scenarios/paper.h"
+#include "ijpf/scenarios/report.h"
 #include "ijpf/scenarios/scenario.h"
+#include "ijpf/scenarios/sweep.h"
 
 extern char** environ;
 
@@ -35,25 +38,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Table II of the paper (mm, mean +- std per axis) and the scenario that reproduces each row.
-struct Row {
-  const char* file;
-  const char* label;
-  double mean[3], std[3];
-  bool icra;  // one of the "ICRA" letters (section IV-D's waypoint error is over these)
-};
-const Row kRows[] = {
-    {"icra_i", "I", {0.773, 0.272, 0.255}, {0.406, 0.192, 0.115}, true},
-    {"icra_c", "C", {0.357, 0.098, 0.271}, {0.243, 0.084, 0.176}, true},
-    {"icra_r", "R", {0.358, 0.397, 0.325}, {0.238, 0.253, 0.239}, true},
-    {"icra_a", "A", {0.511, 0.207, 0.242}, {0.27, 0.13, 0.108}, true},
-    {"heart_big", "Big Heart", {0.515, 0.341, 0.215}, {0.343, 0.189, 0.121}, false},
-    {"heart_small", "Small Heart", {0.314, 0.212, 0.174}, {0.19, 0.192, 0.099}, false},
-    {"star_pear", "Star", {0.787, 0.3, 0.199}, {0.454, 0.19, 0.116}, false},
-    {"brush", "Brush", {0.456, 0.771, 0.23}, {0.285, 0.258, 0.175}, false},
-};
-constexpr double kPaperWaypoint[2] = {0.453, 0.242};      // section IV-D, "ICRA"
-constexpr double kPaperIdentification[2] = {5.43, 2.77};  // section IV-A, iterations
+// Table II of the paper and the scenario that reproduces each row (ijpf/scenarios/paper.h).
+using Row = scenarios::PaperRow;
+const auto& kRows = scenarios::kTableII;
+constexpr const double* kPaperWaypoint = scenarios::kPaperWaypointMm;
+constexpr const double* kPaperIdentification = scenarios::kPaperIdentification;
 
 // The two settings. Every other setting is the scenario file's, and differs from the paper as
 // the note says.
@@ -86,35 +75,6 @@ std::vector<Setting> settings_named(const std::vector<std::string>& names) {
   return out;
 }
 
-std::vector<std::uint64_t> parse_seeds(const std::string& text) {
-  std::vector<std::uint64_t> seeds;
-  std::stringstream in(text);
-  std::string part;
-  auto number = [&](const std::string& s) {
-    std::size_t used = 0;
-    unsigned long long v = 0;
-    try {
-      v = std::stoull(s, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != s.size() || s.empty() || s[0] == '-') throw std::invalid_argument("--seeds: '" + text + "': expected N, N-M or a list N,M,...");
-    return static_cast<std::uint64_t>(v);
-  };
-  while (std::getline(in, part, ',')) {
-    const std::size_t dash = part.find('-', 1);
-    if (dash == std::string::npos) {
-      seeds.push_back(number(part));
-    } else {
-      const std::uint64_t a = number(part.substr(0, dash)), b = number(part.substr(dash + 1));
-      if (b < a || b - a > 100000) throw std::invalid_argument("--seeds: '" + part + "': expected a range low-high");
-      for (std::uint64_t s = a; s <= b; ++s) seeds.push_back(s);
-    }
-  }
-  if (seeds.empty()) throw std::invalid_argument("--seeds: none given");
-  return seeds;
-}
-
 struct Options {
   std::string seeds = "101-110";
   std::vector<std::string> settings = {"paper", "shipped"};
@@ -141,31 +101,10 @@ pid_t spawn(const Job& job) { return spawn_logged(job.args, job.dir + ".log", "b
 // A count from metrics.json as text ("?" when missing or null).
 std::string count_text(double v) { return std::isfinite(v) ? std::to_string(static_cast<long long>(v)) : "?"; }
 
-// Mean and std (population) of the values, skipping NaN.
-struct Stat {
-  double mean = NAN, std = NAN;
-  int n = 0;
-};
-Stat stat(const std::vector<double>& v) {
-  Stat s;
-  double sum = 0;
-  for (double x : v)
-    if (std::isfinite(x)) sum += x, ++s.n;
-  if (s.n == 0) return s;
-  s.mean = sum / s.n;
-  double var = 0;
-  for (double x : v)
-    if (std::isfinite(x)) var += (x - s.mean) * (x - s.mean);
-  s.std = std::sqrt(var / s.n);
-  return s;
-}
-std::string pm(const Stat& s, int digits = 3) {
-  if (s.n == 0) return "-";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f +- %.*f", digits, s.mean, digits, s.std);
-  return b;
-}
-
+// Mean and std over the seeds (ijpf/scenarios/report.h).
+using Stat = scenarios::Spread;
+Stat stat(const std::vector<double>& v) { return scenarios::spread(v); }
+std::string pm(const Stat& s, int digits = 3) { return scenarios::mean_pm_std(s, digits); }
 
 // The markdown table and the JSON of one setting.
 void report(const Setting& st, const std::vector<const Row*>& rows, const std::vector<Job>& jobs, const Options& o,
@@ -304,7 +243,7 @@ double time_left(const std::vector<Job>& jobs, double now) {
 }
 
 int bench_table2(const Options& o, const std::string& command) {
-  const std::vector<std::uint64_t> seeds = parse_seeds(o.seeds);
+  const std::vector<std::uint64_t> seeds = scenarios::parse_seeds(o.seeds, "--seeds");
   const std::vector<Setting> settings = settings_named(o.settings);
   std::vector<const Row*> rows;
   for (const Row& r : kRows)

@@ -111,6 +111,15 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   return s;
 }
 
+std::string resolved_scenario_yaml(const std::string& path, const std::vector<std::string>& sets) {
+  YAML::Node root = load_yaml(path, "scenario file");
+  if (!root.IsMap()) throw ScenarioError(path + ": a scenario is a map of keys");
+  for (const auto& set : sets) apply_set(root, set, path);
+  YAML::Emitter out;
+  out << root;
+  return out.c_str();
+}
+
 ScenarioError::ScenarioError(const std::string& message) : std::runtime_error(filter::one_line(message)) {}
 
 std::uint64_t parse_uint64(const std::string& text) {

@@ -93,6 +93,10 @@ std::uint64_t parse_uint64(const std::string& text);
 // applied before validation. Names no file but the scenario itself: see resolve_files().
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets = {});
 
+// The scenario file as load_scenario() reads it, `sets` applied: the merged YAML, emitted in the
+// file's key order (a sweep records it as the run's resolved settings). Does not validate.
+std::string resolved_scenario_yaml(const std::string& path, const std::vector<std::string>& sets = {});
+
 // Finds the files a scenario names (object, hand, prior, path.file) and replaces each with the
 // path found: a relative name is looked for in the scenario file's folder, then in the
 // repository's (repository_root()); one given with --set first from the working directory.
