@@ -75,15 +75,19 @@ add_dependencies(ijpf_scenario_tests ijpf)
 gtest_discover_tests(ijpf_scenario_tests PROPERTIES LABELS scenario DISCOVERY_TIMEOUT 60)
 
 # Sweeps and reports (issue 17): bad sweep files and what goes to Slurm (a stand-in sbatch), unit;
-# local sweeps of short runs on the twin (resume, a failing run, Ctrl-C), scenario.
-foreach(t IN ITEMS sweep_cli sweep)
+# local sweeps of short runs on the twin (resume, a failing run, Ctrl-C), sweep; the same
+# sweep on a real one-node Slurm cluster against the local one, slurm.
+foreach(t IN ITEMS sweep_cli sweep slurm)
   add_executable(ijpf_${t}_tests scenario/${t}_test.cc)
   target_compile_definitions(ijpf_${t}_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IJPF_BINARY="$<TARGET_FILE:ijpf>")
   target_link_libraries(ijpf_${t}_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main ijpf_options)
   add_dependencies(ijpf_${t}_tests ijpf)
 endforeach()
 gtest_discover_tests(ijpf_sweep_cli_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
-gtest_discover_tests(ijpf_sweep_tests PROPERTIES LABELS scenario TIMEOUT 900 DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(ijpf_sweep_tests PROPERTIES LABELS sweep TIMEOUT 900 DISCOVERY_TIMEOUT 60)
+# A one-node Slurm cluster the test starts and stops itself (root, slurm-wlm and munge; skipped
+# without them), alone: its daemons and its runs would crowd any test beside it.
+gtest_discover_tests(ijpf_slurm_tests PROPERTIES LABELS slurm RUN_SERIAL TRUE TIMEOUT 900 DISCOVERY_TIMEOUT 60)
 
 # Hardware in the loop (label hil): the twin server against the Dynamixel backend in real time,
 # in one process, then one whole scenario through both binaries under bus and camera faults: it

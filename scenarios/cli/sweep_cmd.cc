@@ -181,7 +181,7 @@ int sweep_local(const Options& o, const std::string& command) {
       if (errno != EINTR) throw std::runtime_error(std::string("sweep: waitpid: ") + std::strerror(errno));
       for (; passed_on < g_signals; ++passed_on) {
         std::fprintf(stderr, "sweep: %s: stopping the %zu running runs (their outputs are kept); run the same command again to resume\n",
-                     strsignal(g_last_signal), running.size());
+                     g_last_signal == SIGINT ? "SIGINT" : "SIGTERM", running.size());
         for (const auto& [p, i] : running) ::kill(p, g_last_signal);
       }
       continue;
@@ -218,10 +218,12 @@ int sweep_local(const Options& o, const std::string& command) {
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);
   for (std::size_t i = next; i < todo.size(); ++i) status[todo[i]] = "not run";
+  for (auto& [i, st] : status)
+    if (st == "pending") st = "not run";  // stopped before its run started
   write_manifest(sw, out, status, {{"backend", "local"}, {"command", command}});
   if (g_signals > 0) {
-    std::fprintf(stderr, "sweep: stopped by %s: %zu of %zu runs to do finished this time; %s/manifest.json says which\n",
-                 strsignal(g_last_signal), done, todo.size(), out.c_str());
+    std::fprintf(stderr, "sweep: stopped by %s: %zu of %zu runs to do ended this time; %s/manifest.json says which\n",
+                 g_last_signal == SIGINT ? "SIGINT" : "SIGTERM", done, todo.size(), out.c_str());
     return 128 + g_last_signal;
   }
   report_now(out, "ijpf report " + out);

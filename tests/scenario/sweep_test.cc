@@ -1,6 +1,6 @@
 // Sweeps and reports on the twin (issue 17), through the `ijpf` binary as a user runs them. The
 // runs are the letter I at the paper's 1 mm tolerance and 0.5 mm spacing, a few seconds each.
-// Label scenario.
+// Label sweep.
 #include "sweep_fixture.h"
 
 namespace {
@@ -85,11 +85,15 @@ TEST_F(Sweep, ALocalSweepRunsEachRunOnceReportsThemAndResumesOnlyWhatIsMissing) 
     // The same seed and settings on the same machine: the same run.
     EXPECT_EQ(physics_only(again), physics_only(m)) << id;
   }
-  // Other settings for the same folder: every run is run again.
-  const std::string g = six_runs("video: false\nrun_args: [--hal, sim]\n");
+  // Other settings for the same folder (here the run options): those runs are run again.
+  const std::string g = file("other.yaml", "name: six\nscenarios: [" IJPF_SOURCE_DIR "/scenarios/icra_i.yaml]\nseeds: 1\n"
+                                           "grid: {filter.particles: [1000, 2000]}\n"
+                                           "set: {control.tolerance_mm: 1, control.spacing_mm: 0.5}\nrun_args: [--hal, sim]\n");
   r = ijpf("sweep " + g + " --jobs 2 --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(nlohmann::json::parse(r.out)["ran"], 6);
+  summary = nlohmann::json::parse(r.out);
+  EXPECT_EQ(summary["ran"], 2);
+  EXPECT_EQ(summary["skipped"], 0);
 }
 
 TEST_F(Sweep, AFailingRunIsRecordedWithItsExitCodeAndTheOthersComplete) {
@@ -139,11 +143,13 @@ TEST_F(Sweep, CtrlCStopsTheRunningRunsCleanlyAndTheManifestSaysWhichFinished) {
     ::execl(IJPF_BINARY, IJPF_BINARY, "sweep", f.c_str(), "--jobs", "1", "--out", o.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  // Once the first run has ended, the second is under way: Ctrl-C (SIGINT to the sweep).
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
-  while (!fs::exists(out / "filter.particles=1000/icra_i-1.result.json") && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  // Once the first run has ended and the second holds its folder's lock (so its stop signals are
+  // in place, whatever the machine's load), Ctrl-C: SIGINT to the sweep.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
+  while (!fs::exists(out / "filter.particles=1000/icra_i-2/.ijpf-lock") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_TRUE(fs::exists(out / "filter.particles=1000/icra_i-1.result.json"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ::kill(pid, SIGINT);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
