@@ -7,7 +7,9 @@
 // the machine, and the same report table. It stops the daemons it started by their PIDs.
 //
 // It needs root (slurmd, and munged as the munge user) and Debian's slurm-wlm and munge
-// (scripts/setup installs them): without them it is skipped, saying which is missing.
+// (scripts/setup installs them): without them it is skipped, saying which is missing, unless
+// IJPF_REQUIRE_SLURM=1 (CI sets it: there a missing package or a non-root run is a failure, so that
+// a setup that lost Slurm cannot pass as a skip).
 #include <signal.h>
 
 #include <cerrno>
@@ -132,9 +134,17 @@ class OneNodeCluster {
 };
 
 TEST_F(Sweep, OnAOneNodeSlurmClusterTheSweepMatchesTheLocalOne) {
-  for (const char* program : {"/usr/sbin/slurmctld", "/usr/sbin/slurmd", "/usr/sbin/munged", "/usr/bin/sbatch", "/usr/bin/sinfo"})
-    if (!fs::exists(program)) GTEST_SKIP() << program << " is missing: scripts/setup installs slurm-wlm and munge";
-  if (::geteuid() != 0) GTEST_SKIP() << "starting slurmd and munged needs root";
+  const char* required = std::getenv("IJPF_REQUIRE_SLURM");
+  const bool must_run = required != nullptr && std::string(required) == "1";
+  for (const char* program : {"/usr/sbin/slurmctld", "/usr/sbin/slurmd", "/usr/sbin/munged", "/usr/bin/sbatch", "/usr/bin/sinfo"}) {
+    if (fs::exists(program)) continue;
+    if (must_run) FAIL() << program << " is missing although IJPF_REQUIRE_SLURM=1: scripts/setup installs slurm-wlm and munge";
+    GTEST_SKIP() << program << " is missing: scripts/setup installs slurm-wlm and munge";
+  }
+  if (::geteuid() != 0) {
+    if (must_run) FAIL() << "starting slurmd and munged needs root (IJPF_REQUIRE_SLURM=1)";
+    GTEST_SKIP() << "starting slurmd and munged needs root";
+  }
   fs::remove(dir_ / "bin" / "sbatch");  // the real one
   const OneNodeCluster cluster(dir_ / "cluster");
   ASSERT_EQ(cluster.error(), "");
