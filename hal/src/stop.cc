@@ -1,5 +1,6 @@
 #include "ijpf/hal/stop.h"
 
+#include <pthread.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -43,6 +44,14 @@ void install_stop_signals() {
   sa.sa_flags = 0;  // no SA_RESTART: a blocking wait returns EINTR and the loop sees the flag
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  // Then both unblocked on this thread: a parent that starts this process with them blocked (a
+  // local sweep, ijpf/scenarios/process.h) holds a stop sent while it starts up until it can be
+  // honoured, instead of it killing the process by the default action before anything is written.
+  sigset_t stops;
+  sigemptyset(&stops);
+  sigaddset(&stops, SIGINT);
+  sigaddset(&stops, SIGTERM);
+  pthread_sigmask(SIG_UNBLOCK, &stops, nullptr);
 }
 
 bool stop_requested() { return g_signal != 0; }

@@ -20,6 +20,7 @@
 #include <map>
 #include <memory>
 #include <sstream>
+#include <thread>
 
 #include "commands.h"
 #include "ijpf/filter/io.h"
@@ -164,27 +165,35 @@ int sweep_local(const Options& o, const std::string& command) {
   std::size_t next = 0, done = 0, failed = 0;
   int passed_on = 0;
   double busy = 0;  // seconds of runs finished in this sitting
+  std::map<std::string, std::pair<double, int>> by_stem;  // scenario -> seconds, runs finished
   while (done < todo.size() && !(g_signals > 0 && running.empty())) {
     while (g_signals == 0 && running.size() < static_cast<std::size_t>(o.jobs) && next < todo.size()) {
       const SweepRun& r = sw.runs[static_cast<std::size_t>(todo[next])];
       // Each task in a process group of its own: a Ctrl-C reaches this process only, which passes
       // it on once (a run stopped twice would stop at once instead of writing what it did).
-      const pid_t pid = spawn_logged({self, "sweep-task", out, std::to_string(r.index), "--forward-signals"}, "", "sweep", true);
+      // Its stop signals blocked until it has its handlers (it unblocks them): a Ctrl-C while it
+      // starts up is held, not fatal.
+      const pid_t pid = scenarios::spawn({self, "sweep-task", out, std::to_string(r.index), "--forward-signals"},
+                                         scenarios::Spawn{"", true, true}, "sweep");
       running[pid] = r.index;
       started[r.index] = now();
       status[r.index] = "running";
       ++next;
     }
+    // Polled rather than a blocking waitpid, so that a Ctrl-C landing anywhere (also while a run
+    // was being started, or just before the wait would begin) is passed on within 20 ms.
     int st = 0;
-    const pid_t pid = ::waitpid(-1, &st, 0);
-    if (pid < 0) {
-      if (errno != EINTR) throw std::runtime_error(std::string("sweep: waitpid: ") + std::strerror(errno));
+    pid_t pid = 0;
+    for (;;) {
       for (; passed_on < g_signals; ++passed_on) {
         std::fprintf(stderr, "sweep: %s: stopping the %zu running runs (their outputs are kept); run the same command again to resume\n",
                      g_last_signal == SIGINT ? "SIGINT" : "SIGTERM", running.size());
         for (const auto& [p, i] : running) ::kill(p, g_last_signal);
       }
-      continue;
+      pid = ::waitpid(-1, &st, WNOHANG);
+      if (pid > 0) break;
+      if (pid < 0 && errno != EINTR) throw std::runtime_error(std::string("sweep: waitpid: ") + std::strerror(errno));
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     const auto it = running.find(pid);
     if (it == running.end()) continue;
@@ -208,10 +217,19 @@ int sweep_local(const Options& o, const std::string& command) {
     } else if (const auto res = scenarios::read_result(out, r); res.present && !res.stderr_tail.empty()) {
       what += ": " + res.stderr_tail.back();
     }
-    // Time left: the runs not started and those running, at the mean time a run took here.
+    // Time left: the runs not started and those running, each at the mean time its scenario's
+    // runs took here (in any group), or the mean of all runs so far for a scenario not yet seen
+    // (Table II's runs differ tenfold: a letter takes seconds, the brushing pattern a minute).
+    by_stem[r.stem].first += seconds;
+    by_stem[r.stem].second += 1;
     const double mean = busy / static_cast<double>(done);
-    double left = static_cast<double>(todo.size() - next) * mean;
-    for (const auto& [p, i] : running) left += std::max(0.0, mean - (now() - started[i]));
+    auto expected = [&](int i) {
+      const auto s = by_stem.find(sw.runs[static_cast<std::size_t>(i)].stem);
+      return s == by_stem.end() ? mean : s->second.first / s->second.second;
+    };
+    double left = 0;
+    for (std::size_t k = next; k < todo.size(); ++k) left += expected(todo[k]);
+    for (const auto& [p, i] : running) left += std::max(0.0, expected(i) - (now() - started[i]));
     std::fprintf(stderr, "[%zu/%zu] %s: %s, %.0f s; about %.1f min left\n", done, todo.size(), r.id.c_str(), what.c_str(), seconds,
                  left / o.jobs / 60);
   }

@@ -1,6 +1,8 @@
 #include "ijpf/scenarios/process.h"
 
 #include <fcntl.h>
+#include <pthread.h>
+#include <signal.h>
 #include <spawn.h>
 #include <unistd.h>
 
@@ -13,7 +15,8 @@ extern char** environ;
 
 namespace ijpf::scenarios {
 
-pid_t spawn_logged(const std::vector<std::string>& args, const std::string& log, const std::string& who, bool own_group) {
+pid_t spawn(const std::vector<std::string>& args, const Spawn& how, const std::string& who) {
+  const std::string& log = how.log;
   posix_spawn_file_actions_t fa;
   if (int rc = posix_spawn_file_actions_init(&fa); rc != 0)
     throw std::runtime_error(who + ": posix_spawn_file_actions_init: " + std::strerror(rc));
@@ -27,10 +30,20 @@ pid_t spawn_logged(const std::vector<std::string>& args, const std::string& log,
     rc = posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (rc == 0) rc = posix_spawn_file_actions_adddup2(&fa, 1, 2);
   }
-  if (rc == 0 && own_group) {
+  short flags = 0;
+  if (rc == 0 && how.own_group) {
     rc = posix_spawnattr_setpgroup(&attr, 0);
-    if (rc == 0) rc = posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+    flags |= POSIX_SPAWN_SETPGROUP;
   }
+  if (rc == 0 && how.stops_blocked) {
+    sigset_t mask;
+    pthread_sigmask(SIG_SETMASK, nullptr, &mask);
+    sigaddset(&mask, SIGINT);
+    sigaddset(&mask, SIGTERM);
+    rc = posix_spawnattr_setsigmask(&attr, &mask);
+    flags |= POSIX_SPAWN_SETSIGMASK;
+  }
+  if (rc == 0 && flags) rc = posix_spawnattr_setflags(&attr, flags);
   pid_t pid = -1;
   if (rc == 0) {
     std::vector<char*> argv;

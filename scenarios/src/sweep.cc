@@ -1,6 +1,7 @@
 #include "ijpf/scenarios/sweep.h"
 
 #include <glob.h>
+#include <pthread.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -19,6 +20,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "ijpf/filter/io.h"
 #include "ijpf/scenarios/process.h"
@@ -401,25 +403,43 @@ int run_sweep_task(const std::string& program, const std::string& out, const Swe
   fs::remove(result_file);
   fs::remove_all(dir);
   fs::create_directories(dir.parent_path());
-  // Signals: caught, so that this process outlives its run and records how it ended.
+  // Signals: caught, so that this process outlives its run and records how it ended. A local
+  // sweep starts this process with them blocked: one sent while it started up is delivered here.
   struct sigaction sa{}, old_int{}, old_term{};
   sa.sa_handler = on_task_signal;
   sigemptyset(&sa.sa_mask);
   sa.sa_flags = 0;  // waitpid returns EINTR, and the loop passes the signal on
+  g_task_signals = 0;
   sigaction(SIGINT, &sa, &old_int);
   sigaction(SIGTERM, &sa, &old_term);
-  g_task_signals = 0;
+  sigset_t stops;
+  sigemptyset(&stops);
+  sigaddset(&stops, SIGINT);
+  sigaddset(&stops, SIGTERM);
+  pthread_sigmask(SIG_UNBLOCK, &stops, nullptr);
+  if (g_task_signals > 0) {
+    // Stopped before the run started: nothing ran, nothing to record (the run stays to do).
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+    if (log) std::fprintf(log, "sweep: %s: stopped before it started\n", run.id.c_str());
+    return 128 + g_task_signal;
+  }
   std::vector<std::string> args = {program, "run"};
   args.insert(args.end(), run.args.begin(), run.args.end());
   const auto t0 = std::chrono::steady_clock::now();
-  const pid_t pid = spawn_logged(args, log_file, "sweep " + run.id);
+  // The run starts with the stop signals blocked and unblocks them once its handlers are in
+  // place (hal::install_stop_signals): a stop passed on while it loads is not fatal to it.
+  const pid_t pid = spawn(args, Spawn{log_file, false, true}, "sweep " + run.id);
   int status = 0, passed_on = 0;
+  // Polled rather than a blocking waitpid, so that a signal landing anywhere (also just before the
+  // wait would begin, where it would interrupt nothing) is passed on within 20 ms.
   for (;;) {
-    const pid_t w = ::waitpid(pid, &status, 0);
-    if (w == pid) break;
-    if (w < 0 && errno != EINTR) throw std::runtime_error("sweep " + run.id + ": waitpid: " + std::strerror(errno));
     if (forward_signals)
       for (; passed_on < g_task_signals; ++passed_on) ::kill(pid, g_task_signal);
+    const pid_t w = ::waitpid(pid, &status, WNOHANG);
+    if (w == pid) break;
+    if (w < 0 && errno != EINTR) throw std::runtime_error("sweep " + run.id + ": waitpid: " + std::strerror(errno));
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);

@@ -1,6 +1,8 @@
 // Sweeps and reports on the twin (issue 17), through the `ijpf` binary as a user runs them. The
 // runs are the letter I at the paper's 1 mm tolerance and 0.5 mm spacing, a few seconds each.
 // Label sweep.
+#include <cctype>
+
 #include "sweep_fixture.h"
 
 namespace {
@@ -169,6 +171,72 @@ TEST_F(Sweep, CtrlCStopsTheRunningRunsCleanlyAndTheManifestSaysWhichFinished) {
   const Result r = ijpf("sweep " + f + " --jobs 2 --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["ran"], 5);
+}
+
+
+// The processes whose command line names `needle` (the sweep's folder): none may outlive a sweep.
+std::vector<std::string> processes_naming(const std::string& needle) {
+  std::vector<std::string> found;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || !std::isdigit(static_cast<unsigned char>(name[0]))) continue;
+    std::string cmd = slurp(e.path() / "cmdline");
+    std::replace(cmd.begin(), cmd.end(), '\0', ' ');
+    if (cmd.find(needle) != std::string::npos) found.push_back(name + ": " + cmd);
+  }
+  return found;
+}
+
+TEST_F(Sweep, CtrlCWhileRunsAreStartingStopsEachCleanlyAndLeavesNoProcessBehind) {
+  // Ctrl-C at the moment the first two runs are being started: each sweep task and each run is
+  // then loading, before its own handlers are in place. The stop must be held until they are, not
+  // kill them by the default action: a task stopped before its run began leaves it to do ("not
+  // run"); a run that had begun stops at its first step and writes metrics.json saying so. And
+  // no process is left behind.
+  const std::string f = six_runs();
+  const fs::path out = dir_ / "out";
+  const std::string err = (dir_ / "stderr.txt").string();
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string o = out.string();
+    ::chdir(IJPF_SOURCE_DIR);
+    std::freopen(err.c_str(), "w", stderr);
+    std::freopen("/dev/null", "w", stdout);
+    ::execl(IJPF_BINARY, IJPF_BINARY, "sweep", f.c_str(), "--jobs", "2", "--out", o.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // The group folder appears when the first task starts, just before it starts its run.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
+  while (!fs::exists(out / "filter.particles=1000") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(err);
+  EXPECT_EQ(processes_naming(out.string()), std::vector<std::string>{});
+  const nlohmann::json manifest = read_json(out / "manifest.json");
+  ASSERT_TRUE(manifest.is_object());
+  for (std::size_t i = 0; i < 6; ++i) {
+    const std::string st = manifest["runs"][i]["status"];
+    const std::string id = manifest["runs"][i]["id"];
+    if (i >= 2) {
+      EXPECT_EQ(st, "not run") << i;
+    } else if (st == "stopped (exit 130)") {
+      const nlohmann::json m = read_json(out / id / "metrics.json");
+      ASSERT_TRUE(m.is_object()) << id << ": stopped without writing metrics.json (killed while loading?)\n"
+                                 << slurp(out / (id + ".log"));
+      EXPECT_EQ(m["stopped"], "SIGINT") << id;
+    } else {
+      EXPECT_EQ(st, "not run") << id << ": " << manifest["runs"][i].dump();
+    }
+  }
+  // Resumed: every run to do runs and completes.
+  const Result r = ijpf("sweep " + f + " --jobs 2 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["ran"], 6);
+  EXPECT_EQ(nlohmann::json::parse(r.out)["failed"], 0);
 }
 
 }  // namespace

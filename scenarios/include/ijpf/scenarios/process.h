@@ -12,12 +12,23 @@
 
 namespace ijpf::scenarios {
 
-// A child process (args[0] the program), its stdout and stderr into `log` (truncated; empty:
-// this process's own); with `own_group` in a process group of its own, so that a terminal's
-// Ctrl-C reaches only this process, which decides what to pass on. Throws std::runtime_error
-// naming `who`, the program and the log if it cannot start.
-pid_t spawn_logged(const std::vector<std::string>& args, const std::string& log, const std::string& who,
-                   bool own_group = false);
+// How a child is started: its stdout and stderr into `log` (truncated; empty: this process's
+// own); with `own_group` in a process group of its own, so that a terminal's Ctrl-C reaches only
+// this process, which decides what to pass on; with `stops_blocked` SIGINT and SIGTERM blocked
+// until the child unblocks them itself (hal::install_stop_signals does, once its handlers are in
+// place), so that a stop passed on while it starts up is held, not fatal.
+struct Spawn {
+  std::string log;
+  bool own_group = false;
+  bool stops_blocked = false;
+};
+// A child process (args[0] the program). Throws std::runtime_error naming `who`, the program
+// and the log if it cannot start.
+pid_t spawn(const std::vector<std::string>& args, const Spawn& how, const std::string& who);
+// The same, output into `log`.
+inline pid_t spawn_logged(const std::vector<std::string>& args, const std::string& log, const std::string& who) {
+  return spawn(args, Spawn{log, false, false}, who);
+}
 // A number at a path of keys in a JSON document (metrics.json); NaN when a key is missing or the
 // value is not a number.
 double json_number(const nlohmann::json& j, std::initializer_list<const char*> path);
