@@ -373,8 +373,9 @@ ReportFiles write_report(const std::string& dir, const std::string& command) {
   }
   md << "\nIdentification over the completed runs (paper, section IV-A: " << kPaperIdentification[0] << " +- "
      << kPaperIdentification[1] << " iterations):";
-  for (const auto& g : groups) md << " " << g << " " << pm(stat(moves_by_group[g]), 2) << " moves;";
-  md << "\n";
+  for (std::size_t i = 0; i < groups.size(); ++i)
+    md << (i ? "; " : " ") << groups[i] << " " << pm(stat(moves_by_group[groups[i]]), 2) << " moves";
+  md << ".\n";
   for (const auto& g : groups) {
     const auto it = icra_by_group.find(g);
     if (it == icra_by_group.end() || it->second[0] <= 0) continue;
