@@ -107,6 +107,14 @@ class OneNodeCluster {
                         << "SlurmdLogFile=" << (dir_ / "slurmd.log").string() << "\n"
                         << node << " NodeAddr=127.0.0.1 State=UNKNOWN\n"
                         << "PartitionName=test Nodes=" << host << " Default=YES MaxTime=INFINITE State=UP\n";
+    // No cgroups: slurmd 22.05 initialises a cgroup plugin even with proctrack/linuxproc and
+    // task/none, and its autodetection fails where /sys/fs/cgroup holds no cgroup filesystem (a
+    // chroot, a container), or on cgroup v2 it would want systemd over dbus. The v1 plugin over
+    // an empty folder of the test's own touches no cgroup at all (slurmd reads cgroup.conf
+    // beside slurm.conf).
+    fs::create_directories(dir_ / "no-cgroups");
+    std::ofstream(dir_ / "cgroup.conf") << "CgroupPlugin=cgroup/v1\nCgroupAutomount=no\nCgroupMountpoint="
+                                        << (dir_ / "no-cgroups").string() << "\n";
     ::setenv("SLURM_CONF", conf.c_str(), 1);
     ctld_ = start({"/usr/sbin/slurmctld", "-D", "-f", conf.string()}, dir_ / "slurmctld.out");
     slurmd_ = start({"/usr/sbin/slurmd", "-D", "-f", conf.string()}, dir_ / "slurmd.out");
