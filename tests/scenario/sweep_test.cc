@@ -131,20 +131,27 @@ TEST_F(Sweep, AFailingRunIsRecordedWithItsExitCodeAndTheOthersComplete) {
   EXPECT_NE(md.find("- runs/broken-1: failed (exit 2, no metrics.json: "), std::string::npos) << md;
 }
 
+// `ijpf sweep FILE --jobs N --out OUT` in the background, from the repository, its stderr into
+// `err`: the process to signal and reap (-1 if fork failed).
+pid_t start_sweep(const std::string& file, const fs::path& out, int jobs, const std::string& err) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string o = out.string(), n = std::to_string(jobs);
+    ::chdir(IJPF_SOURCE_DIR);
+    std::freopen(err.c_str(), "w", stderr);
+    std::freopen("/dev/null", "w", stdout);
+    ::execl(IJPF_BINARY, IJPF_BINARY, "sweep", file.c_str(), "--jobs", n.c_str(), "--out", o.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return pid;
+}
+
 TEST_F(Sweep, CtrlCStopsTheRunningRunsCleanlyAndTheManifestSaysWhichFinished) {
   const std::string f = six_runs();
   const fs::path out = dir_ / "out";
   const std::string err = (dir_ / "stderr.txt").string();
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const std::string o = out.string();
-    ::chdir(IJPF_SOURCE_DIR);
-    std::freopen(err.c_str(), "w", stderr);
-    std::freopen("/dev/null", "w", stdout);
-    ::execl(IJPF_BINARY, IJPF_BINARY, "sweep", f.c_str(), "--jobs", "1", "--out", o.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
+  const pid_t pid = start_sweep(f, out, 1, err);
+  ASSERT_GT(pid, 0);
   // Once the first run has ended and the second holds its folder's lock (so its stop signals are
   // in place, whatever the machine's load), Ctrl-C: SIGINT to the sweep.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
@@ -196,16 +203,8 @@ TEST_F(Sweep, CtrlCWhileRunsAreStartingStopsEachCleanlyAndLeavesNoProcessBehind)
   const std::string f = six_runs();
   const fs::path out = dir_ / "out";
   const std::string err = (dir_ / "stderr.txt").string();
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const std::string o = out.string();
-    ::chdir(IJPF_SOURCE_DIR);
-    std::freopen(err.c_str(), "w", stderr);
-    std::freopen("/dev/null", "w", stdout);
-    ::execl(IJPF_BINARY, IJPF_BINARY, "sweep", f.c_str(), "--jobs", "2", "--out", o.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
+  const pid_t pid = start_sweep(f, out, 2, err);
+  ASSERT_GT(pid, 0);
   // The group folder appears when the first task starts, just before it starts its run.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
   while (!fs::exists(out / "filter.particles=1000") && std::chrono::steady_clock::now() < deadline)
