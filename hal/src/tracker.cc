@@ -204,10 +204,16 @@ TrackResult TagTracker::track(const cv::Mat& image) const {
     throw std::invalid_argument("tracker: image is " + std::to_string(image.cols) + " x " +
                                 std::to_string(image.rows) + ", the camera " +
                                 std::to_string(m.camera.width) + " x " + std::to_string(m.camera.height));
-  cv::Mat grey;
-  if (image.type() == CV_8UC1) grey = image.isContinuous() ? image : image.clone();
-  else if (image.type() == CV_8UC3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-  else throw std::invalid_argument("tracker: image must be 8-bit grey or BGR");
+  // The grey image in a buffer one row longer than the image: AprilTag copies a region of it
+  // as height x stride bytes from the region's first pixel, which for a region on the bottom
+  // edge runs up to a row past the image (AddressSanitizer found it); the spare row takes that.
+  if (image.type() != CV_8UC1 && image.type() != CV_8UC3)
+    throw std::invalid_argument("tracker: image must be 8-bit grey or BGR");
+  cv::Mat padded(image.rows + 1, image.cols, CV_8UC1);
+  cv::Mat grey = padded.rowRange(0, image.rows);
+  if (image.type() == CV_8UC1) image.copyTo(grey);
+  else cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  CV_Assert(grey.data == padded.data && grey.step[0] == padded.step[0]);  // written in place
 
   // AprilTag on a region of the grey image (Debian's libapriltag exports no image constructor:
   // the region of our buffer is wrapped), the tag's best detection kept, its corners in the
