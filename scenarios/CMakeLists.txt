@@ -1,7 +1,7 @@
 # ijpf::scenarios: the experiment as a library (scenario and hardware files, the backend made from
 # a scenario, the identify and follow stages over hal::Hand, the recorders of a run's outputs),
 # and the `ijpf` command over it (cli/).
-add_library(ijpf_scenarios src/backend.cc src/experiment.cc src/hardware.cc src/loop.cc src/output.cc src/process.cc src/recorders.cc
+add_library(ijpf_scenarios src/backend.cc src/experiment.cc src/hardware.cc src/loop.cc src/openhand.cc src/output.cc src/process.cc src/recorders.cc
                            src/report.cc src/scenario.cc src/sweep.cc src/twin_server.cc src/yaml_reader.cc)
 add_library(ijpf::scenarios ALIAS ijpf_scenarios)
 set_target_properties(ijpf_scenarios PROPERTIES EXPORT_NAME scenarios POSITION_INDEPENDENT_CODE ON)

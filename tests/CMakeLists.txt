@@ -50,6 +50,11 @@ gtest_discover_tests(ijpf_scenario_file_tests PROPERTIES LABELS unit DISCOVERY_T
 add_executable(ijpf_scenario_unit_tests scenario/loop_test.cc)
 target_link_libraries(ijpf_scenario_unit_tests PRIVATE ijpf::scenarios opencv_imgcodecs GTest::gtest_main ijpf_options)
 gtest_discover_tests(ijpf_scenario_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+# openhand_node's servo positions (issue 18; the ROS node itself: ros/, label ros).
+add_executable(ijpf_openhand_tests scenario/openhand_test.cc)
+target_compile_definitions(ijpf_openhand_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(ijpf_openhand_tests PRIVATE ijpf::scenarios GTest::gtest_main ijpf_options)
+gtest_discover_tests(ijpf_openhand_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 # The backend a scenario makes: the grasp draw (unit) and the twin's trials (sim).
 add_executable(ijpf_grasp_draw_tests scenario/grasp_draw_test.cc)
 target_compile_definitions(ijpf_grasp_draw_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
