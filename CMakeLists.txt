@@ -14,6 +14,7 @@ option(IJPF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(IJPF_WERROR "Treat warnings as errors in the project's own targets" ON)
 option(IJPF_BUILD_TESTS "Build the tests" ON)
 option(IJPF_FUZZ "Build the libFuzzer targets (tests/fuzz/; needs clang): the project instrumented for them" OFF)
+option(IJPF_ROS "Build the ROS 1 package openhand_node (ros/) where ROS is installed" ON)
 option(IJPF_TSAN "Build with ThreadSanitizer (use clang, whose OpenMP runtime TSan understands)" OFF)
 
 include(GNUInstallDirs)
@@ -56,6 +57,9 @@ if(IJPF_BUILD_TESTS)
 endif()
 if(IJPF_FUZZ)
   add_subdirectory(tests/fuzz)
+endif()
+if(IJPF_ROS AND NOT IJPF_FUZZ)
+  add_subdirectory(ros)
 endif()
 
 # find_package(ijpf) for other projects.
