@@ -40,10 +40,12 @@ if(IJPF_BUILD_TESTS)
                 CMAKE_PREFIX_PATH=${CATKIN_DEVEL_PREFIX}
                 PYTHONPATH=${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_PYTHON_DESTINATION}
                 ROS_HOME=${CMAKE_BINARY_DIR}/ros_home ROS_HOSTNAME=127.0.0.1 IJPF_ROOT=${ijpf_SOURCE_DIR})
-    foreach(t services experiment)
+    foreach(t services experiment hand)
       add_test(NAME ros.${t} COMMAND ${IJPF_ROSTEST} openhand_node ${t}.test
                                      ijpf:=$<TARGET_FILE:ijpf> out:=${CMAKE_BINARY_DIR}/ros_runs)
-      set_tests_properties(ros.${t} PROPERTIES LABELS ros ENVIRONMENT "${ros_env}" RESOURCE_LOCK ros_master TIMEOUT 600)
+      # rostest reports SUCCESS with "TESTS: 0" when a test script dies before its first test.
+      set_tests_properties(ros.${t} PROPERTIES LABELS ros ENVIRONMENT "${ros_env}" RESOURCE_LOCK ros_master TIMEOUT 600
+                                               FAIL_REGULAR_EXPRESSION "\\* TESTS: 0;RESULT: FAIL")
     endforeach()
   endif()
 endif()

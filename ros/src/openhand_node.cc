@@ -135,7 +135,13 @@ int main(int argc, char** argv) {
       if (seed < 0) throw std::invalid_argument("~seed: must be >= 0");
       o.seed = static_cast<std::uint64_t>(seed);
     }
-    if (o.backend == "dynamixel") o.overrides.port = required<std::string>(pnh, "servo_port");
+    if (o.backend == "dynamixel") {
+      o.overrides.port = required<std::string>(pnh, "servo_port");
+      // The hardware file's camera, unless given here (the twin server's stream, another device).
+      if (pnh.hasParam("camera")) o.overrides.camera = required<std::string>(pnh, "camera");
+      if (pnh.hasParam("calibration")) o.overrides.calibration = required<std::string>(pnh, "calibration");
+      if (pnh.hasParam("baud")) o.overrides.baud = required<int>(pnh, "baud");
+    }
     o.period_s = optional<double>(pnh, "period_s", o.period_s);
     o.camera_hz = optional<double>(pnh, "camera_hz", o.camera_hz);
     o.experiment_speed = optional<double>(pnh, "experiment_speed", o.experiment_speed);
