@@ -99,7 +99,7 @@ template <typename T>
 T required(ros::NodeHandle& pnh, const std::string& name) {
   T v;
   if (!pnh.getParam(name, v))
-    throw std::invalid_argument("~" + name + ": missing or of the wrong type (see ros/config/*.yaml)");
+    throw std::invalid_argument("~" + name + ": missing or of the wrong type (see ros/param/*.yaml)");
   return v;
 }
 
