@@ -19,6 +19,7 @@ add_library(ijpf_filter
   src/estimator.cc
   src/io.cc
   src/linear_posterior.cc
+  src/online.cc
   src/particle_filter.cc
   src/prior.cc
   src/resample.cc

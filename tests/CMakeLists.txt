@@ -13,6 +13,10 @@ target_include_directories(ijpf_filter_tests PRIVATE ${PROJECT_SOURCE_DIR}/filte
 target_link_libraries(ijpf_filter_tests PRIVATE ijpf::filter GTest::gtest_main ijpf_options)
 gtest_discover_tests(ijpf_filter_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
+# The online estimators (issue 19): a binary of their own, as it counts every malloc.
+add_executable(ijpf_online_tests filter/online_test.cc)
+target_link_libraries(ijpf_online_tests PRIVATE ijpf::filter GTest::gtest_main ijpf_options)
+gtest_discover_tests(ijpf_online_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 # Algorithm 2, paths and metrics (unit).
 add_executable(ijpf_control_tests control/follower_test.cc control/metrics_test.cc control/path_test.cc)
 target_link_libraries(ijpf_control_tests PRIVATE ijpf::control GTest::gtest_main ijpf_options)

@@ -5,11 +5,13 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "commands.h"
+#include "ijpf/filter/online.h"
 #include "ijpf/filter/particle_filter.h"
 #include "ijpf/filter/synthetic.h"
 #include "ijpf/filter/trials.h"
@@ -36,6 +38,10 @@ struct BenchOptions {
 
 int bench_filter(const BenchOptions& o) {
   using filter::ParticleFilterSettings;
+  const bool online = o.filter == "rls" || o.filter == "kalman" || o.filter == "broyden";
+  if (online && o.identification)
+    throw std::invalid_argument("--identification: times the particle filter's identification; --filter " + o.filter +
+                                " is timed per update without it");
   filter::Rng rng(o.seed);
   // A Model O-like system (condition 5, noise giving 5% prediction error for the truth) and a
   // narrow prior around it, as after the paper's offline distribution.
@@ -66,9 +72,22 @@ int bench_filter(const BenchOptions& o) {
     hz.push_back(o.moves / std::chrono::duration<double>(t1 - t0).count());
     if ((r + 1) % 10 == 0 || r + 1 == o.repeats) std::fprintf(stderr, "repeat %d/%d: %.1f Hz\n", r + 1, o.repeats, hz.back());
   }
+  // The online estimators of issue 19 (a control step's update), else the particle filter.
+  auto make = [&](int r) -> std::unique_ptr<filter::Estimator> {
+    if (o.filter == "rls" || o.filter == "kalman") {
+      filter::KalmanSettings k;
+      k.sigma = system.residual_sigma;
+      if (o.filter == "rls") k.forgetting = 0.8;
+      else k.process_std = 2.0;
+      return std::make_unique<filter::KalmanJacobian>(prior, k);
+    }
+    if (o.filter == "broyden") return std::make_unique<filter::BroydenJacobian>(prior, filter::BroydenSettings{});
+    return std::make_unique<filter::ParticleFilter>(prior, s, filter::Rng(o.seed, 1000 + r));
+  };
   for (int r = 0; !o.identification && r < o.repeats; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
-    filter::ParticleFilter pf(prior, s, filter::Rng(o.seed, 1000 + r));
+    const std::unique_ptr<filter::Estimator> est = make(r);
+    filter::Estimator& pf = *est;
     for (const filter::Move& m : moves) {
       const filter::StepReport rep = pf.update(m);
       if (rep.status != filter::Status::kOk)
@@ -83,7 +102,7 @@ int bench_filter(const BenchOptions& o) {
   for (double h : hz) var += (h - mean) * (h - mean) / std::max<std::size_t>(1, hz.size() - 1);
 
   nlohmann::json out;
-  out["particles"] = o.particles;
+  out["particles"] = online ? 0 : o.particles;
   out["iterations"] = o.identification ? o.moves : o.iterations;
   if (o.identification) {
     out["mode"] = "identification";
@@ -249,8 +268,9 @@ void add_bench(CLI::App& app, Run* run) {
   f->add_option("--pose-dims", o->pose_dims, "3 (position) or 6 (position and rotation)")
       ->check(CLI::IsMember({3, 6}))->capture_default_str();
   f->add_option("--filter", o->filter,
-                "paper: Algorithm 1 as written; posterior: the full-history filter")
-      ->check(CLI::IsMember({"paper", "posterior"}))->capture_default_str();
+                "paper: Algorithm 1 as written; posterior: the full-history filter; online estimators (issue 19): "
+                "rls (forgetting 0.8), kalman (process noise 2 rad/m), broyden")
+      ->check(CLI::IsMember({"paper", "posterior", "rls", "kalman", "broyden"}))->capture_default_str();
   add_seed_option(f, &o->seed, "Seed of the system, moves and filter");
   f->add_flag("--identification", o->identification,
               "Identification as in a run: per repeat a fresh system, prior and filter, its first --moves moves");

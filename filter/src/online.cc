@@ -1,0 +1,110 @@
+#include "ijpf/filter/online.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace ijpf::filter {
+namespace {
+
+std::string number(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+KalmanJacobian::KalmanJacobian(const Prior& prior, const KalmanSettings& s, const ConvergenceSettings& convergence)
+    : Estimator(prior.actuator_count(), prior.pose_dims(), convergence), settings_(s) {
+  validate_prior(prior, "Kalman J^+ prior");
+  if (!(s.sigma > 0) || !std::isfinite(s.sigma))
+    throw std::invalid_argument("kalman sigma: must be a finite number > 0; got " + number(s.sigma));
+  if (!(s.process_std >= 0) || !std::isfinite(s.process_std))
+    throw std::invalid_argument("kalman process_std: must be a finite number >= 0; got " + number(s.process_std));
+  if (!(s.forgetting > 0 && s.forgetting <= 1))
+    throw std::invalid_argument("kalman forgetting: must be in (0, 1]; got " + number(s.forgetting));
+  if (!(s.min_variance >= 0) || !std::isfinite(s.min_variance))
+    throw std::invalid_argument("kalman min_variance: must be a finite number >= 0; got " + number(s.min_variance));
+  mean_ = prior.mean;
+  mean_next_ = prior.mean;
+  for (int a = 0; a < actuators(); ++a) {
+    cov_.push_back(prior.std.row(a).array().square().matrix().asDiagonal());
+    cov_next_.push_back(cov_.back());
+  }
+  pchi_.resize(pose_dims());
+  gain_.resize(pose_dims());
+}
+
+Eigen::MatrixXd KalmanJacobian::spread() const {
+  Eigen::MatrixXd s(actuators(), pose_dims());
+  for (int a = 0; a < actuators(); ++a) s.row(a) = cov_[a].diagonal().cwiseMax(0.0).cwiseSqrt().transpose();
+  return s;
+}
+
+std::string KalmanJacobian::name() const {
+  if (settings_.process_std == 0 && settings_.forgetting == 1) return "Kalman filter on J^+ (static)";
+  if (settings_.process_std == 0) return "recursive least squares (forgetting " + number(settings_.forgetting) + ")";
+  std::string n = "Kalman filter on J^+ (process noise " + number(settings_.process_std);
+  if (settings_.forgetting < 1) n += ", forgetting " + number(settings_.forgetting);
+  return n + ")";
+}
+
+// Row a, as a Kalman filter on the state j_a with the measurement u_a = chi . j_a + noise:
+// predict P <- (P + q^2 I) / lambda, then K = P chi / (chi' P chi + sigma^2),
+// j_a <- j_a + K (u_a - chi . j_a), P <- P - K (P chi)'.
+Status KalmanJacobian::do_update(const Eigen::VectorXd& u, const Eigen::VectorXd& chi, StepReport* report) {
+  const double q2 = settings_.process_std * settings_.process_std;
+  const double s2 = settings_.sigma * settings_.sigma;
+  const int d = pose_dims();
+  for (int a = 0; a < actuators(); ++a) {
+    Eigen::MatrixXd& P = cov_next_[a];
+    P = cov_[a];
+    if (q2 > 0) P.diagonal().array() += q2;
+    if (settings_.forgetting < 1) P /= settings_.forgetting;
+    pchi_.noalias() = P * chi;
+    const double innovation_var = chi.dot(pchi_) + s2;
+    if (!(innovation_var > 0) || !std::isfinite(innovation_var)) return Status::kDegenerate;
+    gain_ = pchi_ / innovation_var;
+    const double r = u[a] - mean_.row(a).dot(chi);
+    mean_next_.row(a) = mean_.row(a) + r * gain_.transpose();
+    P.noalias() -= gain_ * pchi_.transpose();
+    for (int i = 0; i < d; ++i) {  // keep it symmetric, and its variances at the floor
+      for (int j = i + 1; j < d; ++j) P(i, j) = P(j, i) = 0.5 * (P(i, j) + P(j, i));
+      if (P(i, i) < settings_.min_variance) P(i, i) = settings_.min_variance;
+    }
+    if (!P.allFinite() || !mean_next_.row(a).allFinite()) return Status::kDegenerate;
+  }
+  for (int a = 0; a < actuators(); ++a) std::swap(cov_[a], cov_next_[a]);
+  std::swap(mean_, mean_next_);
+  report->ess_fraction = 1.0;
+  return Status::kOk;
+}
+
+BroydenJacobian::BroydenJacobian(const Prior& prior, const BroydenSettings& s, const ConvergenceSettings& convergence)
+    : Estimator(prior.actuator_count(), prior.pose_dims(), convergence), settings_(s) {
+  validate_prior(prior, "Broyden J^+ prior");
+  if (!(s.gain > 0 && s.gain < 2)) throw std::invalid_argument("broyden gain: must be in (0, 2); got " + number(s.gain));
+  if (!(s.min_chi >= 0) || !std::isfinite(s.min_chi))
+    throw std::invalid_argument("broyden min_chi: must be a finite number >= 0; got " + number(s.min_chi));
+  jinv_ = prior.mean;
+  prior_std_ = prior.std;
+  residual_.resize(actuators());
+}
+
+std::string BroydenJacobian::name() const { return "Broyden update (gain " + number(settings_.gain) + ")"; }
+
+Status BroydenJacobian::do_update(const Eigen::VectorXd& u, const Eigen::VectorXd& chi, StepReport* report) {
+  report->ess_fraction = 1.0;
+  const double c2 = chi.squaredNorm();
+  if (!(std::sqrt(c2) > settings_.min_chi)) {
+    ++skipped_;
+    return Status::kOk;
+  }
+  residual_ = u;
+  residual_.noalias() -= jinv_ * chi;
+  jinv_.noalias() += (settings_.gain / c2) * residual_ * chi.transpose();
+  return Status::kOk;
+}
+
+}  // namespace ijpf::filter

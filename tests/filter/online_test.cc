@@ -1,0 +1,207 @@
+// The online estimators (issue 19): on synthetic moves of a known J^+ they converge to it, and
+// after a step change in it (a grasp that changed) those that forget track the new one within a
+// stated number of moves, while the static posterior, which weighs the old moves as much as the
+// new, does not; the static Kalman filter is the exact posterior in another form; updates do not
+// allocate (unit).
+#include <gtest/gtest.h>
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <stdexcept>
+
+#include "ijpf/filter/linear_posterior.h"
+#include "ijpf/filter/online.h"
+#include "ijpf/filter/synthetic.h"
+
+// Every heap allocation in the process, counted while `counting` is set (Eigen allocates with
+// malloc, not operator new). Not under AddressSanitizer, which owns malloc itself.
+#if !defined(__SANITIZE_ADDRESS__)
+namespace {
+std::atomic<bool> counting{false};
+std::atomic<long> allocations{0};
+}  // namespace
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* __libc_calloc(std::size_t, std::size_t);
+extern "C" void* __libc_realloc(void*, std::size_t);
+extern "C" void* malloc(std::size_t n) {
+  if (counting) ++allocations;
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(std::size_t n, std::size_t m) {
+  if (counting) ++allocations;
+  return __libc_calloc(n, m);
+}
+extern "C" void* realloc(void* p, std::size_t n) {
+  if (counting) ++allocations;
+  return __libc_realloc(p, n);
+}
+#endif
+
+namespace ijpf::filter {
+namespace {
+
+double relative_error(const Eigen::MatrixXd& j, const Eigen::MatrixXd& truth) {
+  return (j - truth).norm() / truth.norm();
+}
+
+SyntheticSystem changed(SyntheticSystem s) {
+  // The grasp changed: the POM moves 50% more along x and 40% less along z per actuator rad.
+  s.jacobian.row(0) *= 1.5;
+  s.jacobian.row(2) *= 0.6;
+  s.jinv = s.jacobian.completeOrthogonalDecomposition().pseudoInverse();
+  return s;
+}
+
+struct Case {
+  std::string label;
+  std::unique_ptr<Estimator> est;
+};
+
+std::vector<Case> estimators(const Prior& prior, double sigma) {
+  std::vector<Case> c;
+  KalmanSettings rls;
+  rls.sigma = sigma;
+  rls.forgetting = 0.8;
+  c.push_back({"rls", std::make_unique<KalmanJacobian>(prior, rls)});
+  KalmanSettings kf;
+  kf.sigma = sigma;
+  kf.process_std = 2.0;  // rad per m per update: about 5% of a J^+ entry (40 to 100 rad/m)
+  c.push_back({"kalman", std::make_unique<KalmanJacobian>(prior, kf)});
+  c.push_back({"broyden", std::make_unique<BroydenJacobian>(prior, BroydenSettings{})});
+  return c;
+}
+
+TEST(KalmanJacobian, StaticIsTheExactPosteriorInCovarianceForm) {
+  Rng rng(11);
+  const SyntheticSystem sys = make_synthetic_system(3, 3.0, 0.03, rng);
+  const Prior prior = broad_prior(sys, rng);
+  KalmanSettings s;
+  s.sigma = sys.residual_sigma;
+  KalmanJacobian kf(prior, s);
+  LinearPosterior exact(prior, sys.residual_sigma);
+  EXPECT_EQ(kf.name(), "Kalman filter on J^+ (static)");
+  for (const Move& m : sample_moves(sys, 25, rng)) {
+    ASSERT_EQ(kf.update(m).status, Status::kOk);
+    ASSERT_EQ(exact.update(m).status, Status::kOk);
+    EXPECT_LT((kf.estimate() - exact.estimate()).norm(), 1e-9 * exact.estimate().norm());
+    for (int a = 0; a < 3; ++a)
+      EXPECT_LT((kf.covariance(a) - exact.covariance(a)).norm(), 1e-9 * exact.covariance(a).norm());
+  }
+}
+
+TEST(OnlineEstimators, ConvergeToAKnownJinvFromABroadPrior) {
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    Rng rng(seed);
+    const SyntheticSystem sys = make_synthetic_system(3, 3.0, 0.03, rng);
+    const Prior prior = broad_prior(sys, rng);
+    const std::vector<Move> moves = sample_moves(sys, 30, rng);
+    for (Case& c : estimators(prior, sys.residual_sigma)) {
+      for (const Move& m : moves) ASSERT_EQ(c.est->update(m).status, Status::kOk);
+      // 3% tracker noise: within 10% of the truth after 30 moves (10 times the unknowns / 3).
+      EXPECT_LT(relative_error(c.est->estimate(), sys.jinv), 0.10) << c.label << " seed " << seed;
+    }
+  }
+}
+
+TEST(OnlineEstimators, ThoseThatForgetTrackAStepChangeTheStaticPosteriorDoesNot) {
+  // Moves after the change until the estimate is within 10% of the new J^+, the worst of 20
+  // trials at most (measured at 3% tracker noise, median and worst: rls 14 and 16, kalman 11 and
+  // 18, broyden 13 and 33: a rank-one update learns only along each move's chi).
+  const std::map<std::string, int> within = {{"rls", 20}, {"kalman", 22}, {"broyden", 40}};
+  constexpr int kMoves = 60;
+  std::map<std::string, int> worst;
+  std::map<std::string, std::vector<int>> all;
+  int static_slow = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    Rng rng(200 + seed);
+    const SyntheticSystem before = make_synthetic_system(3, 3.0, 0.03, rng);
+    const SyntheticSystem after = changed(before);
+    ASSERT_GT(relative_error(before.jinv, after.jinv), 0.2);
+    const Prior prior = broad_prior(before, rng);
+    const std::vector<Move> first = sample_moves(before, 30, rng), second = sample_moves(after, kMoves, rng);
+    std::vector<Case> cases = estimators(prior, before.residual_sigma);
+    for (Case& c : cases) {
+      for (const Move& m : first) c.est->update(m);
+      int n = 0;
+      while (n < kMoves && relative_error(c.est->estimate(), after.jinv) >= 0.10) c.est->update(second[n++]);
+      worst[c.label] = std::max(worst[c.label], n);
+      all[c.label].push_back(n);
+    }
+    LinearPosterior exact(prior, before.residual_sigma);
+    for (const Move& m : first) exact.update(m);
+    for (int n = 0; n < 14; ++n) exact.update(second[n]);
+    static_slow += relative_error(exact.estimate(), after.jinv) >= 0.10;
+  }
+  for (const auto& [label, n] : worst) {
+    std::vector<int> v = all[label];
+    std::sort(v.begin(), v.end());
+    std::printf("%s: within 10%% of the new J^+ after %d moves (median of 20 trials), at most %d\n", label.c_str(),
+                v[v.size() / 2], n);
+    EXPECT_LE(n, within.at(label)) << label;
+  }
+  // 30 old moves against 14 new: the static posterior is still between the two on nearly every trial.
+  std::printf("static posterior: more than 10%% off after 14 moves in %d of 20 trials\n", static_slow);
+  EXPECT_GE(static_slow, 18);
+}
+
+TEST(OnlineEstimators, UpdatesDoNotAllocate) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer owns malloc";
+#else
+  Rng rng(5);
+  const SyntheticSystem sys = make_synthetic_system(3, 3.0, 0.03, rng);
+  const Prior prior = broad_prior(sys, rng);
+  const std::vector<Move> moves = sample_moves(sys, 200, rng);
+  counting = true;  // the counter sees Eigen's allocations
+  { const Eigen::MatrixXd probe = Eigen::MatrixXd::Random(8, 8); }
+  counting = false;
+  ASSERT_GT(allocations.load(), 0);
+  for (Case& c : estimators(prior, sys.residual_sigma)) {
+    c.est->update(moves[0]);
+    allocations = 0;
+    counting = true;
+    for (const Move& m : moves) c.est->update(m);
+    counting = false;
+    EXPECT_EQ(allocations.load(), 0) << c.label;
+  }
+#endif
+}
+
+TEST(OnlineEstimators, BadSettingsAreRefusedByName) {
+  Rng rng(3);
+  const SyntheticSystem sys = make_synthetic_system(3, 3.0, 0.03, rng);
+  const Prior prior = broad_prior(sys, rng);
+  auto refused = [&](auto make, const std::string& says) {
+    try {
+      make();
+      ADD_FAILURE() << "accepted; expected " << says;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+  };
+  KalmanSettings k;
+  k.forgetting = 0;
+  refused([&] { KalmanJacobian x(prior, k); }, "forgetting");
+  k = {};
+  k.process_std = -1;
+  refused([&] { KalmanJacobian x(prior, k); }, "process_std");
+  k = {};
+  k.sigma = NAN;
+  refused([&] { KalmanJacobian x(prior, k); }, "sigma");
+  BroydenSettings b;
+  b.gain = 2;
+  refused([&] { BroydenJacobian x(prior, b); }, "gain");
+  // and a move that is not a number changes nothing
+  BroydenJacobian br(prior, {});
+  const Eigen::MatrixXd j0 = br.estimate();
+  EXPECT_EQ(br.update(Eigen::Vector3d(NAN, 0, 0), Eigen::Vector3d(1e-3, 0, 0)).status, Status::kBadInput);
+  EXPECT_EQ(br.estimate(), j0);
+}
+
+}  // namespace
+}  // namespace ijpf::filter
