@@ -15,6 +15,7 @@ import rosbag
 import rosgraph
 import rospy
 import rostest
+from geometry_msgs.msg import Point
 from openhand_node.srv import RunExperiment
 
 # Metrics that are wall-clock times, which differ from run to run.
@@ -32,14 +33,17 @@ def without_timing(m):
 
 
 class Experiment(unittest.TestCase):
-    def test_small_heart_matches_ijpf_run_and_is_bagged(self):
+    @classmethod
+    def setUpClass(cls):
         rospy.init_node('openhand_experiment_test', anonymous=True)
+        rospy.wait_for_service('/ijpf/run_experiment', timeout=180)  # the node's twin grasps first
+
+    def test_small_heart_matches_ijpf_run_and_is_bagged(self):
         ijpf = rospy.get_param('~ijpf')
         out = rospy.get_param('~out')
         root = os.environ['IJPF_ROOT']
         shutil.rmtree(out, ignore_errors=True)
         os.makedirs(out)
-        rospy.wait_for_service('/ijpf/run_experiment', timeout=180)
 
         bag_path = os.path.join(out, 'heart.bag')
         rec = subprocess.Popen(['rosbag', 'record', '-O', bag_path, '/ijpf/pom', '/joint_states',
@@ -109,6 +113,25 @@ class Experiment(unittest.TestCase):
         ys = [p.pose.position.y for p in poms]
         self.assertGreater(max(xs) - min(xs), 4e-3)
         self.assertGreater(max(ys) - min(ys), 4e-3)
+
+    def test_a_path_given_in_the_request(self):
+        # Two 2 mm strokes (mm from the start; the shape is centred on it as the scenario says).
+        run = rospy.ServiceProxy('/ijpf/run_experiment', RunExperiment)
+        out = os.path.join(rospy.get_param('~out'), 'ros-path')
+        shutil.rmtree(out, ignore_errors=True)
+        pts = [Point(0, 0, 0), Point(2, 0, 0), Point(2, 2, 0)]
+        r = run(scenario='heart_small', seed=1, path=pts, out=out)
+        self.assertEqual(r.err, 0, r.message)
+        self.assertEqual(r.exit_code, 0, r.message)
+        m = json.loads(r.metrics_json)
+        self.assertEqual(m['waypoint_error_mm']['count'], 3)  # the request's own points
+        spacing = m['waypoint_spacing_mm']
+        self.assertEqual(m['waypoints_total'], round(4.0 / spacing) + 1)  # 4 mm of path at that spacing
+        self.assertEqual(m['waypoints_reached'], m['waypoints_total'])
+        # a bad one: refused before anything runs, named
+        bad = run(scenario='no_such_scenario', seed=1)
+        self.assertEqual(bad.err, 1)
+        self.assertIn('no_such_scenario', bad.message)
 
 
 if __name__ == '__main__':

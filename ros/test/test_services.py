@@ -9,6 +9,8 @@ import unittest
 
 import rospy
 import rostest
+from geometry_msgs.msg import PoseStamped
+from sensor_msgs.msg import CameraInfo, Image, JointState
 from openhand_node.srv import (HoldServos, MoveServos, OperatingMode, ReadCurrent, ReadLoad,
                                ReadServos, ReadTemperature, TorqueServos)
 
@@ -47,6 +49,24 @@ class OpenHandServices(unittest.TestCase):
             # and the node's server agrees (rospy checks the MD5 on connecting)
         for name, proxy in self.p.items():
             proxy.wait_for_service(timeout=5)
+
+    def test_0_topics(self):
+        js = rospy.wait_for_message('/joint_states', JointState, timeout=10)
+        self.assertEqual(js.name[:4], ['abduction_servo', 'right_servo', 'left_servo', 'thumb_servo'])
+        self.assertGreater(len(js.name), 4)  # and the twin's revolute joints, by their URDF names
+        self.assertEqual(len(js.position), len(js.name))
+        self.assertAlmostEqual(js.position[0], math.pi / 4, places=6)  # the abduction held at 45 degrees
+        pom = rospy.wait_for_message('/ijpf/pom', PoseStamped, timeout=10)
+        self.assertEqual(pom.header.frame_id, 'palm_camera_optical')
+        self.assertGreater(pom.pose.position.z, 0.03)  # the tag above the palm camera, a few cm out
+        self.assertLess(pom.pose.position.z, 0.2)
+        img = rospy.wait_for_message('/ijpf/palm_camera/image_raw', Image, timeout=10)
+        info = rospy.wait_for_message('/ijpf/palm_camera/camera_info', CameraInfo, timeout=10)
+        self.assertEqual((img.width, img.height, img.encoding), (640, 480, 'bgr8'))
+        self.assertEqual(len(img.data), 640 * 480 * 3)
+        self.assertEqual((info.width, info.height), (640, 480))
+        self.assertGreater(info.K[0], 0)
+        self.assertAlmostEqual(info.K[2], (640 - 1) / 2, delta=1.0)  # the rendered camera's centre
 
     def test_1_reads_four_servos(self):
         r = self.read()
@@ -100,6 +120,17 @@ class OpenHandServices(unittest.TestCase):
             self.assertGreater(abs(load1[i]), abs(load0[i]) + 2.0, (load0, load1))
         # the abduction stays held
         self.assertEqual(after.enc[0], before.enc[0])
+
+    def test_4_one_value_moves_every_servo(self):
+        before = self.read()
+        a = max(before.pos[i] for i in FINGERS)  # the most closed finger's position, for all
+        self.assertEqual(self.p['move_servos']([a]).err, 0)
+        self.settle(1.5)
+        after = self.read()
+        self.assertEqual(list(after.ref), [a] * 4)
+        lowest = min(FINGERS, key=lambda i: before.pos[i])
+        self.assertGreater(after.pos[lowest], before.pos[lowest] + 0.01, (before.pos, after.pos))
+        self.assertEqual(after.enc[0], before.enc[0])  # the abduction's value is kept as ref only
 
 
 if __name__ == '__main__':
