@@ -35,6 +35,12 @@ PathFollower::PathFollower(const Eigen::MatrixXd& jinv, Path waypoints, const Fo
   jinv_position_ = jinv.leftCols(3);
 }
 
+bool PathFollower::set_jinv(const Eigen::MatrixXd& jinv) {
+  if (jinv.rows() != jinv_position_.rows() || (jinv.cols() != 3 && jinv.cols() != 6) || !jinv.allFinite()) return false;
+  jinv_position_ = jinv.leftCols(3);
+  return true;
+}
+
 Eigen::VectorXd PathFollower::command(const Eigen::Vector3d& delta) const {
   return jinv_position_ * delta;  // equation 10
 }

@@ -6,6 +6,7 @@
 
 #include "ijpf/control/path.h"
 #include "ijpf/filter/linear_posterior.h"
+#include "ijpf/filter/online.h"
 #include "ijpf/filter/particle_filter.h"
 #include "ijpf/filter/rng.h"
 #include "ijpf/hal/stop.h"
@@ -94,7 +95,25 @@ FollowSettings follow_settings(const Scenario& sc) {
   s.centre = sc.anchor == "centre";
   s.range = sc.range_rad;
   s.abort_distance = sc.abort_mm * 1e-3;
+  s.online_min_move = sc.online_min_move_mm * 1e-3;
   return s;
+}
+
+std::unique_ptr<filter::Estimator> make_online_estimator(const Scenario& sc, const Identification& id) {
+  if (sc.online == "off") return nullptr;
+  // The belief identification left: its estimate, and its spread as independent stds (floored:
+  // an entry the moves pinned down still gets some room to move).
+  filter::Prior belief;
+  belief.mean = id.jinv;
+  belief.std = id.spread.cwiseMax(1e-3 * id.jinv.cwiseAbs().maxCoeff()).cwiseMax(1e-6);
+  if (belief.std.rows() != belief.mean.rows() || belief.std.cols() != belief.mean.cols())
+    belief.std = Eigen::MatrixXd::Constant(belief.mean.rows(), belief.mean.cols(), 0.1 * id.jinv.cwiseAbs().maxCoeff());
+  if (sc.online == "broyden") return std::make_unique<filter::BroydenJacobian>(belief, filter::BroydenSettings{});
+  filter::KalmanSettings k;
+  k.sigma = sc.sigma;
+  if (sc.online == "rls") k.forgetting = sc.online_forgetting;
+  else k.process_std = sc.online_process_std;
+  return std::make_unique<filter::KalmanJacobian>(belief, k);
 }
 
 RunReport run_experiment(const Scenario& scenario, const RunOptions& o) {
@@ -206,8 +225,9 @@ RunReport run_experiment(const Scenario& scenario, const RunOptions& o) {
     return report;
   }
 
-  // Algorithm 2 along the path.
-  const FollowResult fr = follow(loop, id.jinv, shape, id.home, follow_settings(sc));
+  // Algorithm 2 along the path, with J^+ fixed or learnt on from the control steps.
+  const std::unique_ptr<filter::Estimator> online = make_online_estimator(sc, id);
+  const FollowResult fr = follow(loop, id.jinv, shape, id.home, follow_settings(sc), online.get());
   hand.deactivate();
   report.outcome = fr.outcome;
   report.summary = metrics.summary();

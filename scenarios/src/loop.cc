@@ -134,8 +134,13 @@ Identification identify(HandLoop& loop, filter::Estimator& est, filter::Rng& rng
 }
 
 FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& shape, const Eigen::VectorXd& home,
-                    const FollowSettings& s) {
+                    const FollowSettings& s, filter::Estimator* online) {
   FollowResult out;
+  if (online) {
+    out.online = online->name();
+    if (online->actuators() != jinv.rows() || online->pose_dims() != 3)
+      throw std::invalid_argument("follow: the online estimator must be actuators x 3 (the POM's position is what is measured)");
+  }
   PathPlan plan;
   auto end = [&](Outcome o, std::string stopped) {
     out.outcome = std::move(o);
@@ -233,9 +238,23 @@ FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& sh
       shape_results();
       return end(o, stopped_text(o));
     }
+    const Eigen::VectorXd u_before = now.reading.positions;  // `now` is replaced by sense()
+    const std::optional<Eigen::Vector3d> pom_before = now.pom;
     if (Outcome o = loop.sense(); !o.ok()) {
       shape_results();
       return end(o, stopped_text(o));
+    }
+    if (online) {
+      const Sample& after = loop.now();
+      if (!pom_before || !after.pom || (*after.pom - *pom_before).norm() < s.online_min_move) {
+        ++out.online_skipped;
+      } else {
+        Eigen::VectorXd chi = Eigen::VectorXd::Zero(online->pose_dims());
+        chi.head<3>() = *after.pom - *pom_before;
+        const filter::StepReport rep = online->update(after.reading.positions - u_before, chi);
+        if (rep.status == filter::Status::kOk && follower.set_jinv(online->estimate())) ++out.online_updates;
+        else ++out.online_rejected;
+      }
     }
   }
   shape_results();

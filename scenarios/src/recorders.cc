@@ -279,6 +279,9 @@ void MetricsRecorder::on_path_end(const FollowResult& r) {
   j["waypoints_reached_xy_only"] = xy_only;
   j["waypoints_total"] = waypoints_;
   j["control_steps"] = r.steps;
+  if (!r.online.empty())
+    j["online"] = {{"estimator", r.online}, {"updates", r.online_updates}, {"skipped", r.online_skipped},
+                   {"rejected", r.online_rejected}};
   j["stopped"] = r.stopped.empty() ? nlohmann::json() : nlohmann::json(r.stopped);
   j["wall_time_s"] = std::round((now_s() - start_) * 10) / 10;
   j["sim_time_s"] = std::round(stamp_ * 10) / 10;

@@ -13,6 +13,7 @@
 
 #include "fake_hand.h"
 #include "ijpf/filter/linear_posterior.h"
+#include "ijpf/filter/online.h"
 #include "ijpf/filter/rng.h"
 #include "ijpf/hal/profile.h"
 #include "ijpf/scenarios/loop.h"
@@ -295,6 +296,57 @@ TEST(Follow, TheGripGuardShapesStepsAndNeedsTheLoads) {
 // The recorders after identification and the square with the exact inverse: every file there,
 // path.csv one line per step, metrics.json's figures as the linear hand makes them (each step
 // lands on its goal: the step-result reading is 0, the lag reading at least the tolerance).
+// Issue 19: the grasp changes part way along the path (the POM now moves three times as far
+// along x per actuator rad). A fixed J^+ then overshoots x by 200% each step, which diverges
+// (|1 - 3| > 1); an online estimator given every control step learns the new J and finishes.
+struct GraspChange : Observer {
+  FakeHand& hand;
+  int at_step;
+  explicit GraspChange(FakeHand& h, int step) : hand(h), at_step(step) {}
+  void on_step(const StepRecord& r) override {
+    if (r.step != at_step) return;
+    hand.chi0 = hand.pom();  // continuous at the change
+    hand.u0 = hand.u;
+    hand.J.row(0) *= 3.0;
+  }
+};
+
+TEST(Follow, AnOnlineEstimatorFollowsAGraspThatChangesAFixedJinvDoesNot) {
+  FollowSettings s = follow_settings_for_tests();
+  s.follower.max_actuator_step = 0.02;  // rad: the shipped step limit
+  s.follower.max_steps_per_waypoint = 20;
+  s.follower.tolerance = 0.1e-3;
+  s.online_min_move = 1e-6;
+  int reached[2] = {0, 0};
+  for (int use_online = 0; use_online < 2; ++use_online) {
+    Rig rig;
+    GraspChange change(rig.hand, 5);
+    rig.loop.add_observer(&change);
+    const Eigen::Matrix3d jinv = rig.hand.J.inverse();
+    filter::Prior belief;  // identification's: the old J^+, fairly sure of it
+    belief.mean = jinv;
+    belief.std = Eigen::MatrixXd::Constant(3, 3, 0.05 * jinv.cwiseAbs().maxCoeff());
+    filter::KalmanSettings k;
+    k.sigma = 0.003;
+    k.forgetting = 0.8;
+    filter::KalmanJacobian rls(belief, k);
+    const FollowResult r = follow(rig.loop, jinv, square(), rig.hand.u0, s, use_online ? &rls : nullptr);
+    for (const auto& w : r.results) reached[use_online] += w.reached;
+    if (use_online) {
+      EXPECT_TRUE(r.outcome.ok()) << r.outcome.message;
+      EXPECT_EQ(r.online, rls.name());
+      EXPECT_GT(r.online_updates, 10);
+      EXPECT_EQ(r.online_rejected, 0);
+      // It learnt the new x row of J^+'s inverse: J^+ J is the identity again.
+      EXPECT_LT((rls.estimate() * rig.hand.J - Eigen::Matrix3d::Identity()).norm(), 0.1);
+    } else {
+      EXPECT_TRUE(r.online.empty());
+    }
+  }
+  EXPECT_EQ(reached[1], static_cast<int>(square().waypoints.size()));
+  EXPECT_LT(reached[0], reached[1]);
+}
+
 TEST(Recorders, WriteEveryOutputOfARun) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(::testing::TempDir()) / ("ijpf_recorders_" + std::to_string(getpid()));

@@ -80,6 +80,9 @@ class PathFollower {
   const Path& waypoints() const { return waypoints_; }
   // The actuator change J^+ asks for to move the POM by `delta` (m), before the step limit.
   Eigen::VectorXd command(const Eigen::Vector3d& delta) const;
+  // A new J^+ from here on (an estimator that goes on learning, issue 19): same rows, 3 or 6
+  // columns, finite; false (and the old one kept) otherwise.
+  bool set_jinv(const Eigen::MatrixXd& jinv);
 
  private:
   Eigen::MatrixXd jinv_position_;

@@ -61,6 +61,9 @@ using control::kMaxWaypoints;
 Shape shape_of(const Scenario& scenario);
 IdentifySettings identify_settings(const Scenario& scenario);
 FollowSettings follow_settings(const Scenario& scenario);
+// The scenario's online estimator for the path (filter.online; null for off), started from the
+// belief identification left (its estimate and spread).
+std::unique_ptr<filter::Estimator> make_online_estimator(const Scenario& scenario, const Identification& id);
 // The exploration's random stream (the seed's, stream "explore").
 filter::Rng exploration_rng(const Scenario& scenario);
 

@@ -94,6 +94,10 @@ struct StepRecord {
 
 struct FollowResult {
   Outcome outcome;
+  // The online estimator, where one was given: its name and the control steps it was given,
+  // left out as too short (or with the tag lost), and could not use.
+  std::string online;
+  int online_updates = 0, online_skipped = 0, online_rejected = 0;
   std::string stopped;  // why the path was cut short; empty when it was not
   // The shape's waypoints, in order, as the follower left them (index: into PathPlan::waypoints).
   std::vector<control::WaypointResult> results;
@@ -163,6 +167,9 @@ struct FollowSettings {
   bool centre = true;            // the shape's bounding box centred on the start (else its first point)
   double range = 0.6;            // rad: goals stay within +-this of `home`
   double abort_distance = 5e-3;  // m from the followed path: the object slipped
+  // Online learning (issue 19): a control step whose POM change is shorter than this is not
+  // given to the online estimator (mostly tracker noise).
+  double online_min_move = 2e-5;  // m
 };
 
 // A shape to draw: its waypoints relative to the POM's start (m, resampled) and the indices of
@@ -176,8 +183,13 @@ struct Shape {
 // there (centred on it or begun at it), an approach to its first point when centred, then
 // equation 10 each control step until every waypoint is handled, the tag stays lost, the object
 // slips, or the hand fails (a read or write, or no actuator loads while the grip guard is on).
+// With `online`, every control step whose encoders and POM were both measured before and after
+// it is also a move for that estimator (its belief started where identification left it), and
+// its estimate is the J^+ of the steps after: an estimator that keeps learning and, if it
+// forgets, follows a J^+ that drifts.
 // Throws std::invalid_argument only for a bad J^+ or shape (before anything moves).
 FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& shape,
-                    const Eigen::VectorXd& home, const FollowSettings& settings);
+                    const Eigen::VectorXd& home, const FollowSettings& settings,
+                    filter::Estimator* online = nullptr);
 
 }  // namespace ijpf::scenarios

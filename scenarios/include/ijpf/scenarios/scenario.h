@@ -39,6 +39,13 @@ struct Scenario {
   int held_out = 3;            // moves kept back to report the estimate's prediction error
   double min_move_ratio = 1.4; // exploratory moves shorter than this * explore_rad are drawn again
   double settle_s = 0.3;       // after each exploratory move, hold this long before sampling the POM
+  // Online learning along the path (issue 19): off (identify, then fix J^+), or an estimator
+  // that goes on from identification's belief with each control step: rls (recursive least
+  // squares, forgetting), kalman (process noise), broyden.
+  std::string online = "off";
+  double online_forgetting = 0.95;  // rls
+  double online_process_std = 2.0;  // kalman: rad per m per step
+  double online_min_move_mm = 0.02; // steps with a shorter POM change are left out
 
   // control
   double tolerance_mm = 1.0;
