@@ -238,8 +238,12 @@ FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& sh
       shape_results();
       return end(o, stopped_text(o));
     }
-    const Eigen::VectorXd u_before = now.reading.positions;  // `now` is replaced by sense()
-    const std::optional<Eigen::Vector3d> pom_before = now.pom;
+    Eigen::VectorXd u_before;  // for the online estimator: `now` is replaced by sense()
+    std::optional<Eigen::Vector3d> pom_before;
+    if (online) {
+      u_before = now.reading.positions;
+      pom_before = now.pom;
+    }
     if (Outcome o = loop.sense(); !o.ok()) {
       shape_results();
       return end(o, stopped_text(o));
