@@ -33,7 +33,7 @@ target_compile_definitions(ijpf_sim_unit_tests PRIVATE IJPF_SOURCE_DIR="${PROJEC
 target_link_libraries(ijpf_sim_unit_tests PRIVATE ijpf::sim GTest::gtest_main ijpf_options)
 gtest_discover_tests(ijpf_sim_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
-add_executable(ijpf_sim_tests sim/finger_statics_test.cc sim/grasp_test.cc sim/kinematic_prior_test.cc sim/palm_path_test.cc)
+add_executable(ijpf_sim_tests sim/disturbance_test.cc sim/finger_statics_test.cc sim/grasp_test.cc sim/kinematic_prior_test.cc sim/palm_path_test.cc)
 target_compile_definitions(ijpf_sim_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(ijpf_sim_tests PRIVATE ijpf::sim ijpf::filter GTest::gtest_main ijpf_options)
 gtest_discover_tests(ijpf_sim_tests PROPERTIES LABELS sim DISCOVERY_TIMEOUT 60)

@@ -12,6 +12,7 @@
 #include "ijpf/hal/stop.h"
 #include "ijpf/scenarios/output.h"
 #include "ijpf/scenarios/recorders.h"
+#include "ijpf/sim/sim_hand.h"
 
 namespace ijpf::scenarios {
 namespace {
@@ -99,6 +100,55 @@ FollowSettings follow_settings(const Scenario& sc) {
   return s;
 }
 
+namespace {
+
+// The scenario's grasp events on the twin, each applied at the first sample at or after its time
+// from the path's start; what was applied, and when, for metrics.json.
+class GraspEvents : public Observer {
+ public:
+  GraspEvents(sim::SimHand& twin, std::vector<GraspEvent> events, std::FILE* progress)
+      : applied(nlohmann::json::array()), twin_(twin), events_(std::move(events)), progress_(progress) {}
+  void on_sample(const Sample& s) override {
+    last_ = s.reading.stamp;
+    if (t0_ < 0) return;
+    const double t = last_ - t0_;
+    for (; next_ < events_.size() && t >= events_[next_].at_s - 1e-9; ++next_) apply(events_[next_], t);
+  }
+  void on_path_start(const PathPlan&) override { t0_ = last_; }
+  nlohmann::json applied;
+
+ private:
+  void apply(const GraspEvent& e, double t) {
+    sim::HandWorld& w = twin_.world();
+    std::string what;
+    if (e.kind == "push") {
+      w.push_object(Eigen::Vector3d(e.force_n[0], e.force_n[1], e.force_n[2]),
+                    Eigen::Vector3d(e.torque_nm[0], e.torque_nm[1], e.torque_nm[2]), e.duration_s);
+      what = "a push for " + std::to_string(e.duration_s) + " s";
+    } else if (e.kind == "friction") {
+      w.scale_object_friction(e.friction_scale);
+      what = "pad friction x " + std::to_string(e.friction_scale);
+    } else {
+      int index = -1;
+      const auto& tendons = w.model().tendons;
+      for (std::size_t k = 0; k < tendons.size(); ++k)
+        if (tendons[k].name == e.tendon) index = static_cast<int>(k);
+      if (index < 0) throw std::invalid_argument("events: the hand has no tendon named " + e.tendon);
+      w.lengthen_tendon(index, e.lengthen_mm * 1e-3);
+      what = "the " + e.tendon + " tendon " + std::to_string(e.lengthen_mm) + " mm longer";
+    }
+    applied.push_back({{"kind", e.kind}, {"at_s", e.at_s}, {"applied_s", std::round(t * 1000) / 1000}});
+    if (progress_) std::fprintf(progress_, "event at %.2f s on the path: %s\n", t, what.c_str());
+  }
+  sim::SimHand& twin_;
+  std::vector<GraspEvent> events_;
+  std::FILE* progress_;
+  std::size_t next_ = 0;
+  double last_ = 0, t0_ = -1;
+};
+
+}  // namespace
+
 std::unique_ptr<filter::Estimator> make_online_estimator(const Scenario& sc, const Identification& id) {
   if (sc.online == "off") return nullptr;
   // The belief identification left: its estimate, and its spread as independent stds (floored:
@@ -145,6 +195,14 @@ RunReport run_experiment(const Scenario& scenario, const RunOptions& o) {
   info.hal = backend.hand->name();
   if (backend.grasp) info.grasp = to_json(*backend.grasp);
   info.hand = backend.hand.get();
+  // Grasp events: the twin's only (a real hand's grasp changes by itself).
+  std::unique_ptr<GraspEvents> events;
+  if (!sc.events.empty()) {
+    auto* twin = dynamic_cast<sim::SimHand*>(backend.hand.get());
+    if (!twin) throw ScenarioError(sc.source + ": events: only the twin (--hal sim) can change its grasp on purpose");
+    events = std::make_unique<GraspEvents>(*twin, sc.events, o.progress);
+    info.events = &events->applied;
+  }
   MetricsRecorder metrics(out + "/metrics.json", info, backend.truth.get());
   if (!backend.description.empty() && o.backend.hal != "sim") say(sc.name + ": " + backend.description);
   hal::Hand& hand = *backend.hand;
@@ -191,6 +249,7 @@ RunReport run_experiment(const Scenario& scenario, const RunOptions& o) {
       loop.add_observer(video.get());
     }
   }
+  if (events) loop.add_observer(events.get());
   for (Observer* ob : o.observers) loop.add_observer(ob);
   // How a run that ends here exits: 128 + the signal for a stop request, else `otherwise`.
   auto exit_code = [](const Outcome& outcome, int otherwise) {

@@ -279,6 +279,7 @@ void MetricsRecorder::on_path_end(const FollowResult& r) {
   j["waypoints_reached_xy_only"] = xy_only;
   j["waypoints_total"] = waypoints_;
   j["control_steps"] = r.steps;
+  if (info_.events) j["events"] = *info_.events;
   if (!r.online.empty())
     j["online"] = {{"estimator", r.online}, {"updates", r.online_updates}, {"skipped", r.online_skipped},
                    {"rejected", r.online_rejected}};

@@ -32,6 +32,34 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
          section(r, n, k, {{"tag_id", [&](auto& m, auto& q) { s.tag_id = r.integer(m, q, 0, 586); }},
                            {"tag_size_mm", [&](auto& m, auto& q) { s.tag_size_mm = r.number(m, q, 1, 200); }}});
        }},
+      {"events", [&](auto& n, auto& k) {
+         if (!n.IsSequence()) r.fail(k, "expected a list of events; got " + describe(n));
+         for (std::size_t i = 0; i < n.size(); ++i) {
+           GraspEvent e;
+           const std::string key = k + "[" + std::to_string(i) + "]";
+           auto vec3 = [&](const YAML::Node& m, const std::string& q, double limit) {
+             if (!m.IsSequence() || m.size() != 3) r.fail(q, "expected [x, y, z]; got " + describe(m));
+             std::vector<double> v;
+             for (std::size_t j = 0; j < 3; ++j) v.push_back(r.number(m[j], q, -limit, limit));
+             return v;
+           };
+           section(r, n[i], key, {
+               {"at_s", [&](auto& m, auto& q) { e.at_s = r.number(m, q, 0, 3600); }},
+               {"kind", [&](auto& m, auto& q) { e.kind = r.one_of(m, q, {"push", "friction", "tendon"}); }},
+               {"force_n", [&](auto& m, auto& q) { e.force_n = vec3(m, q, 50); }},
+               {"torque_nm", [&](auto& m, auto& q) { e.torque_nm = vec3(m, q, 1); }},
+               {"duration_s", [&](auto& m, auto& q) { e.duration_s = r.number(m, q, 0, 10); }},
+               {"friction_scale", [&](auto& m, auto& q) { e.friction_scale = r.number(m, q, 0, 10); }},
+               {"tendon", [&](auto& m, auto& q) { e.tendon = r.one_of(m, q, {"thumb", "right", "left"}); }},
+               {"lengthen_mm", [&](auto& m, auto& q) { e.lengthen_mm = r.number(m, q, -5, 5); }},
+           });
+           if (e.kind.empty()) r.fail(key + ".kind", "missing: push, friction or tendon");
+           if (e.kind == "push" && !(e.duration_s > 0)) r.fail(key + ".duration_s", "a push needs a duration > 0");
+           if (e.kind == "tendon" && e.tendon.empty()) r.fail(key + ".tendon", "missing: thumb, right or left");
+           if (!s.events.empty() && e.at_s < s.events.back().at_s) r.fail(key + ".at_s", "events must be in order of at_s");
+           s.events.push_back(e);
+         }
+       }},
       {"filter", [&](auto& n, auto& k) {
          section(r, n, k, {
              {"estimator", [&](auto& m, auto& q) { s.estimator = r.one_of(m, q, {"particle", "paper", "posterior"}); }},

@@ -99,7 +99,12 @@ struct HandWorld::Impl {
   std::vector<int> joint_link;           // model joint -> multibody link of its child (-1: none)
   std::vector<Eigen::Isometry3d> X_LB;   // model link -> Bullet (principal inertial) frame
   std::vector<double> spool, goal, forced, tension;
+  std::vector<double> slack_shift;  // rad added to each tendon's slack angle (lengthen_tendon)
   ServoSettings servo;
+  // A push on the object (push_object) until push_until s.
+  btVector3 push_force{0, 0, 0}, push_torque{0, 0, 0};
+  double push_until = -1;
+  double object_friction = 0, object_spinning_friction = 0;  // as added
   double dt = 1e-3, t = 0.0;
 
   double count() const { return 2.0 * M_PI / servo.counts_per_rev; }
@@ -266,6 +271,7 @@ HandWorld::HandWorld(const HandModel& model, const WorldSettings& s)
   m.goal.assign(model.tendons.size(), 0.0);
   m.forced.assign(model.tendons.size(), std::numeric_limits<double>::quiet_NaN());
   m.tension.assign(model.tendons.size(), 0.0);
+  m.slack_shift.assign(model.tendons.size(), 0.0);
   btAlignedObjectArray<btQuaternion> scratch_q;
   btAlignedObjectArray<btVector3> scratch_m;
   m.body->forwardKinematics(scratch_q, scratch_m);
@@ -305,13 +311,14 @@ void HandWorld::step(int steps) {
           joints += p.moment_arm * m.body->getJointPos(m.joint_link[p.joint]);
         const double step = m.servo.profile_velocity * m.dt;
         double theta = m.spool[t] + std::clamp(m.goal[t] - m.spool[t], -step, step);
+        const double slack_angle = tendon.slack_angle + m.slack_shift[t];
         const double theta_limit =
-            tendon.slack_angle +
+            slack_angle +
             (m.servo.torque_limit / (tendon.spool_radius * tendon.stiffness) + joints) /
                 tendon.spool_radius;
         theta = std::min(theta, theta_limit);
         m.spool[t] = theta;
-        const double excursion = tendon.spool_radius * (theta - tendon.slack_angle) - joints;
+        const double excursion = tendon.spool_radius * (theta - slack_angle) - joints;
         T = tendon.stiffness * std::max(0.0, excursion);  // a slack tendon pushes nothing
       }
       m.tension[t] = T;
@@ -321,6 +328,11 @@ void HandWorld::step(int steps) {
         m.body->addJointTorque(bl, p.moment_arm * T - p.spring_stiffness * (q - p.rest_angle) -
                                        p.damping * dq);
       }
+    }
+    // Bullet clears a rigid body's forces after each internal step too.
+    if (m.object_body && m.t < m.push_until) {
+      m.object_body->applyCentralForce(m.push_force);
+      m.object_body->applyTorque(m.push_torque);
     }
     m.world->stepSimulation(m.dt, 0, m.dt);
     m.t += m.dt;
@@ -371,6 +383,8 @@ void HandWorld::add_object(const ObjectModel& object, const Eigen::Isometry3d& X
                                               compound.get(), bt(moments));
   ci.m_friction = object.friction;
   ci.m_spinningFriction = object.spinning_friction;
+  m.object_friction = object.friction;
+  m.object_spinning_friction = object.spinning_friction;
   ci.m_rollingFriction = 0.0;
   ci.m_linearDamping = 0.0;
   ci.m_angularDamping = 0.0;
@@ -411,6 +425,30 @@ Eigen::Isometry3d HandWorld::object_pose() const {
 
 Eigen::Isometry3d HandWorld::pom_pose() const {
   return object_pose() * impl_->object->X_OT * impl_->object->X_TP;
+}
+
+void HandWorld::push_object(const Eigen::Vector3d& force_P, const Eigen::Vector3d& torque_P, double duration) {
+  Impl& m = *impl_;
+  if (!m.object_body) throw std::logic_error("push_object: no object");
+  if (!force_P.allFinite() || !torque_P.allFinite() || !(duration >= 0) || !std::isfinite(duration))
+    throw std::invalid_argument("push_object: the force, the torque and the duration must be finite (duration >= 0)");
+  m.push_force = bt(force_P);
+  m.push_torque = bt(torque_P);
+  m.push_until = m.t + duration - 0.5 * m.dt;  // whole steps: duration / dt of them
+}
+
+void HandWorld::scale_object_friction(double scale) {
+  Impl& m = *impl_;
+  if (!m.object_body) throw std::logic_error("scale_object_friction: no object");
+  if (!(scale >= 0) || !std::isfinite(scale)) throw std::invalid_argument("scale_object_friction: scale must be >= 0");
+  m.object_body->setFriction(m.object_friction * scale);
+  m.object_body->setSpinningFriction(m.object_spinning_friction * scale);
+}
+
+void HandWorld::lengthen_tendon(int tendon, double length) {
+  Impl& m = *impl_;
+  if (!std::isfinite(length)) throw std::invalid_argument("lengthen_tendon: length must be finite");
+  m.slack_shift.at(tendon) += length / model_.tendons.at(tendon).spool_radius;
 }
 
 Eigen::Vector3d HandWorld::object_velocity() const {

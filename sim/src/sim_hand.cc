@@ -113,6 +113,7 @@ Eigen::Isometry3d SimHand::true_pom_in_camera() const {
   return palm_camera_pose(*world_).inverse() * world_->pom_pose();
 }
 const HandWorld& SimHand::world() const { return *world_; }
+HandWorld& SimHand::world() { return *world_; }
 const ObjectModel& SimHand::object() const { return *object_; }
 cv::Mat SimHand::render_outside() {
   const hal::profile::Scope timed(hal::profile::Part::kOutsideRender);

@@ -71,6 +71,34 @@ TEST(ScenarioFile, BadInputNamesTheFileAndTheKey) {
   expect_error(kGood, "filter.particles: expected a whole number", {"filter.particles=1500.5"});
 }
 
+// Issue 19's drift scenarios: three objects, three kinds of grasp change, and bad events named.
+TEST(ScenarioFile, DriftEventsLoadAndBadOnesAreNamed) {
+  const Scenario tw = load_scenario(IJPF_SOURCE_DIR "/scenarios/drift_twist_heart.yaml");
+  const Scenario fr = load_scenario(IJPF_SOURCE_DIR "/scenarios/drift_friction_c.yaml");
+  const Scenario te = load_scenario(IJPF_SOURCE_DIR "/scenarios/drift_tendon_r.yaml");
+  ASSERT_EQ(tw.events.size(), 1u);
+  EXPECT_EQ(tw.events[0].kind, "push");
+  EXPECT_EQ(tw.events[0].torque_nm, (std::vector<double>{0, 0, 0.01}));
+  EXPECT_EQ(tw.events[0].duration_s, 0.2);
+  ASSERT_EQ(fr.events.size(), 1u);
+  EXPECT_EQ(fr.events[0].kind, "friction");
+  EXPECT_EQ(fr.events[0].friction_scale, 0.55);
+  ASSERT_EQ(te.events.size(), 1u);
+  EXPECT_EQ(te.events[0].tendon, "thumb");
+  EXPECT_EQ(te.events[0].lengthen_mm, 0.3);
+  EXPECT_NE(tw.object, fr.object);
+  EXPECT_NE(fr.object, te.object);
+  EXPECT_TRUE(load_scenario(write(kGood)).events.empty());
+  expect_error(std::string(kGood) + "events: {kind: push}\n", "events: expected a list of events");
+  expect_error(std::string(kGood) + "events: [{at_s: 1}]\n", "events[0].kind: missing");
+  expect_error(std::string(kGood) + "events: [{at_s: 1, kind: push, force_n: [1, 0, 0]}]\n", "events[0].duration_s: a push needs");
+  expect_error(std::string(kGood) + "events: [{kind: push, force_n: [1, 0], duration_s: 1}]\n", "events[0].force_n: expected [x, y, z]");
+  expect_error(std::string(kGood) + "events: [{kind: tendon, lengthen_mm: 1}]\n", "events[0].tendon: missing");
+  expect_error(std::string(kGood) + "events: [{kind: friction, at_s: 2}, {kind: friction, at_s: 1}]\n",
+               "events[1].at_s: events must be in order");
+  expect_error(std::string(kGood) + "events: [{kind: wobble}]\n", "events[0].kind: expected one of");
+}
+
 TEST(ScenarioFile, SetOverridesAKey) {
   const Scenario s = load_scenario(write(kGood), {"filter.particles=2000", "seed=9", "realism.pixel_noise=0"});
   EXPECT_EQ(s.particles, 2000);

@@ -106,6 +106,9 @@ struct RunInfo {
   int waypoints_total = 0;      // the shape's (also when the path never starts)
   nlohmann::json grasp;         // what the seed drew for the twin's grasp (to_json(GraspDraw)); null on hardware
   const hal::Hand* hand = nullptr;  // its counters() go into metrics.json's hal_counters
+  // The scenario's grasp events as they were applied (kind, at_s, applied_s), for
+  // metrics.json's `events`; null when the scenario has none.
+  const nlohmann::json* events = nullptr;
 };
 
 // metrics.json (the design doc's schema, docs/scenarios.md): identification, the stepwise,

@@ -15,6 +15,18 @@ class ScenarioError : public std::runtime_error {
   explicit ScenarioError(const std::string& message);  // made one line (filter/io.h, one_line)
 };
 
+// Something that changes the grasp part way along the path, on the twin (issue 19's drift
+// scenarios): the controller sees it only through the camera and the servos.
+struct GraspEvent {
+  double at_s = 0;               // simulated s after the path starts
+  std::string kind;              // push, friction, tendon
+  std::vector<double> force_n = {0, 0, 0}, torque_nm = {0, 0, 0};  // push: palm frame
+  double duration_s = 0;         // push
+  double friction_scale = 1;     // friction: of the object's coefficient against the pads
+  std::string tendon;            // tendon: thumb, right or left
+  double lengthen_mm = 0;        // tendon: it creeps by this much (tension falls)
+};
+
 struct Scenario {
   std::string source;  // the file
   // Keys given with --set (a file named there is looked for from the working directory first).
@@ -90,6 +102,9 @@ struct Scenario {
   double friction_frac = 0.10;      // pad friction, x (1 +- this)
   double mass_frac = 0.10;          // object mass, x (1 +- this)
   double servo_offset_counts = 2.0; // each finger servo's zero offset, +- encoder counts
+
+  // events: the grasp changes along the path (twin only), in order of at_s.
+  std::vector<GraspEvent> events;
 };
 
 // A seed: a whole number from 0 to 2^64 - 1, in decimal digits; anything else (a sign, a point,

@@ -87,6 +87,18 @@ class HandWorld {
   Eigen::Isometry3d object_pose() const;  // X_PO
   Eigen::Isometry3d pom_pose() const;     // X_PP: the point of manipulation in the palm frame
   Eigen::Vector3d object_velocity() const;  // m/s, of its centre
+
+  // Disturbances, for drift scenarios (issue 19): what changes a grasp part way along a path.
+  // A force and a torque (palm frame, N and N m) on the object's centre of mass, held for
+  // `duration` s of simulated time from now (a push; a new call replaces an unfinished one).
+  void push_object(const Eigen::Vector3d& force_P, const Eigen::Vector3d& torque_P, double duration);
+  // The object's friction (and torsional friction) against the pads from now on: `scale` times
+  // the coefficient it was added with.
+  void scale_object_friction(double scale);
+  // A tendon that lengthens by `length` m (it creeps or slips on its spool): the spool angle at
+  // which it becomes taut moves on by length / spool radius, so its tension at the same servo
+  // angle falls by up to stiffness x length. Negative: it shortens.
+  void lengthen_tendon(int tendon, double length);
   // Model links touching the object now (contact points closer than 0.5 mm).
   std::vector<int> object_contacts() const;
   // Contact forces on the object from the solver's impulses of the last step, one entry per

@@ -66,6 +66,7 @@ class SimHand : public hal::Hand {
   // frame, and the world itself.
   Eigen::Isometry3d true_pom_in_camera() const;
   const HandWorld& world() const;
+  HandWorld& world();  // for disturbances (HandWorld::push_object, ...), not for the loop
   const ObjectModel& object() const;  // as simulated: with this trial's friction and mass
   // The servo goals the grasp closed to (rad, encoder frame), after configure().
   const Eigen::VectorXd& grasp_goals() const { return grasp_goals_; }
