@@ -1,4 +1,4 @@
-# Drift: the C with the blue oval, its pad friction dropping to 0.55 of the trial's 3 s along the path (at 0.4 it falls out).
+# Drift: the C with the blue oval, its pad friction dropping to 0.55 of the trial's 3 s along the path. Too harsh as it stands: the oval falls out on seeds 2 to 5 of 1 to 5 with any estimator (BENCHMARKS.md), so this is to be softened.
 # The controller sees the event only through the camera and the servos (issue 19's drift scenarios).
 # Its base row: scenarios/icra_c.yaml, whose settings are repeated here unchanged.
 name: drift-friction-c
