@@ -211,19 +211,30 @@ void OpenHandNode::stop() {
   if (backend_.hand) backend_.hand->deactivate();
 }
 
+namespace {
+
+// The four servos as /joint_states names them, in openhand's order: the abduction (held, no
+// load measured), then each finger's actuator angle and load.
+void servo_joints(const OpenHandMap& map, const hal::HandReading& r, std::vector<std::string>* names,
+                  std::vector<double>* pos, std::vector<double>* eff) {
+  names->push_back("abduction_servo");
+  pos->push_back(map.abduction_rad());
+  eff->push_back(kNaN);
+  for (int i = 1; i < OpenHandMap::kServos; ++i) {
+    const int a = map.actuator(i);
+    names->push_back(map.name(i) + "_servo");
+    pos->push_back(r.positions[a]);
+    eff->push_back(r.efforts.size() == r.positions.size() ? r.efforts[a] : kNaN);
+  }
+}
+
+}  // namespace
+
 void OpenHandNode::publish(const hal::HandReading& r, const hal::CameraFrame* frame) {
   if (!outputs_) return;
   std::vector<std::string> names;
   std::vector<double> pos, eff;
-  names.push_back("abduction_servo");
-  pos.push_back(map_.abduction_rad());
-  eff.push_back(kNaN);
-  for (int i = 1; i < OpenHandMap::kServos; ++i) {
-    const int a = map_.actuator(i);
-    names.push_back(map_.name(i) + "_servo");
-    pos.push_back(r.positions[a]);
-    eff.push_back(r.efforts.size() == r.positions.size() ? r.efforts[a] : kNaN);
-  }
+  servo_joints(map_, r, &names, &pos, &eff);
   if (const auto* twin = dynamic_cast<const sim::SimHand*>(backend_.hand.get())) {
     const sim::HandModel& model = twin->world().model();
     for (std::size_t j = 0; j < model.joints.size(); ++j) {
@@ -480,14 +491,9 @@ ExperimentReply OpenHandNode::run_experiment(const ExperimentRequest& req) {
   ExperimentObserver obs(
       [this, &map, &camera](const Sample& s, bool image) {
         if (!outputs_) return;
-        std::vector<std::string> names{"abduction_servo"};
-        std::vector<double> pos{map.abduction_rad()}, eff{kNaN};
-        for (int i = 1; i < OpenHandMap::kServos; ++i) {
-          const int a = map.actuator(i);
-          names.push_back(map.name(i) + "_servo");
-          pos.push_back(s.reading.positions[a]);
-          eff.push_back(s.reading.efforts.size() == s.reading.positions.size() ? s.reading.efforts[a] : kNaN);
-        }
+        std::vector<std::string> names;
+        std::vector<double> pos, eff;
+        servo_joints(map, s.reading, &names, &pos, &eff);
         outputs_->joints(names, pos, eff);
         if (s.pom) outputs_->pom(*s.pom);
         if (image && !s.frame.image.empty()) outputs_->image(s.frame.image, camera);
