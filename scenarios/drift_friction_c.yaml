@@ -1,4 +1,5 @@
-# Drift: the C with the blue oval, its pad friction dropping to 0.55 of the trial's 3 s along the path. Too harsh as it stands: the oval falls out on seeds 2 to 5 of 1 to 5 with any estimator (BENCHMARKS.md), so this is to be softened.
+# Drift: the C with the blue oval, its pad friction dropping to 0.8 of the trial's 3 s along the path.
+# Chosen on training seeds 1 to 5 (BENCHMARKS.md): at 0.55 the oval fell out on four of them, at 0.65 and 0.7 on one, at 0.8 on none.
 # The controller sees the event only through the camera and the servos (issue 19's drift scenarios).
 # Its base row: scenarios/icra_c.yaml, whose settings are repeated here unchanged.
 name: drift-friction-c
@@ -11,4 +12,4 @@ grasp: {holding_tension_n: 50}
 realism: {pixel_noise: 2.0, servo_ticks_per_rev: 4096, deadband_ticks: 1}
 path: {kind: text, text: "C", height_mm: 10, anchor: centre}
 events:
-  - {at_s: 3, kind: friction, friction_scale: 0.55}
+  - {at_s: 3, kind: friction, friction_scale: 0.8}

@@ -82,7 +82,7 @@ TEST(ScenarioFile, DriftEventsLoadAndBadOnesAreNamed) {
   EXPECT_EQ(tw.events[0].duration_s, 0.2);
   ASSERT_EQ(fr.events.size(), 1u);
   EXPECT_EQ(fr.events[0].kind, "friction");
-  EXPECT_EQ(fr.events[0].friction_scale, 0.55);
+  EXPECT_EQ(fr.events[0].friction_scale, 0.8);
   ASSERT_EQ(te.events.size(), 1u);
   EXPECT_EQ(te.events[0].tendon, "thumb");
   EXPECT_EQ(te.events[0].lengthen_mm, 0.3);
