@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "ijpf/filter/prior.h"
+
 namespace ijpf::filter {
 
 const char* to_string(Status s) {
@@ -16,6 +18,16 @@ const char* to_string(Status s) {
 
 Estimator::Estimator(int actuators, int pose_dims, const ConvergenceSettings& convergence)
     : actuators_(actuators), pose_dims_(pose_dims), convergence_(convergence) {}
+
+bool Estimator::restart(const Prior& belief) {
+  if (belief.mean.rows() != actuators_ || belief.mean.cols() != pose_dims_ || belief.std.rows() != actuators_ ||
+      belief.std.cols() != pose_dims_ || !belief.mean.allFinite() || !belief.std.allFinite())
+    return false;
+  if (!do_restart(belief)) return false;
+  streak_ = 0;
+  converged_ = false;
+  return true;
+}
 
 StepReport Estimator::update(const Eigen::VectorXd& u, const Eigen::VectorXd& chi) {
   StepReport report;

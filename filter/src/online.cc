@@ -1,6 +1,8 @@
 #include "ijpf/filter/online.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -81,6 +83,13 @@ Status KalmanJacobian::do_update(const Eigen::VectorXd& u, const Eigen::VectorXd
   return Status::kOk;
 }
 
+bool KalmanJacobian::do_restart(const Prior& belief) {
+  if ((belief.std.array() < 0).any()) return false;
+  mean_ = belief.mean;
+  for (int a = 0; a < actuators(); ++a) cov_[a] = belief.std.row(a).array().square().matrix().asDiagonal();
+  return true;
+}
+
 BroydenJacobian::BroydenJacobian(const Prior& prior, const BroydenSettings& s, const ConvergenceSettings& convergence)
     : Estimator(prior.actuator_count(), prior.pose_dims(), convergence), settings_(s) {
   validate_prior(prior, "Broyden J^+ prior");
@@ -90,6 +99,12 @@ BroydenJacobian::BroydenJacobian(const Prior& prior, const BroydenSettings& s, c
   jinv_ = prior.mean;
   prior_std_ = prior.std;
   residual_.resize(actuators());
+}
+
+bool BroydenJacobian::do_restart(const Prior& belief) {
+  jinv_ = belief.mean;
+  prior_std_ = belief.std;
+  return true;
 }
 
 std::string BroydenJacobian::name() const { return "Broyden update (gain " + number(settings_.gain) + ")"; }
@@ -105,6 +120,49 @@ Status BroydenJacobian::do_update(const Eigen::VectorXd& u, const Eigen::VectorX
   residual_.noalias() -= jinv_ * chi;
   jinv_.noalias() += (settings_.gain / c2) * residual_ * chi.transpose();
   return Status::kOk;
+}
+
+PredictionTrigger::PredictionTrigger(const TriggerSettings& s) : settings_(s) {
+  if (!(s.threshold > 0) || !std::isfinite(s.threshold))
+    throw std::invalid_argument("trigger threshold: must be a finite number > 0; got " + number(s.threshold));
+  if (s.window < 1) throw std::invalid_argument("trigger window: must be at least 1 step; got " + std::to_string(s.window));
+  residual2_.assign(s.window, 0.0);
+  move2_.assign(s.window, 0.0);
+}
+
+void PredictionTrigger::clear() {
+  next_ = count_ = 0;
+  std::fill(residual2_.begin(), residual2_.end(), 0.0);
+  std::fill(move2_.begin(), move2_.end(), 0.0);
+}
+
+double PredictionTrigger::error() const {
+  if (count_ < settings_.window) return std::numeric_limits<double>::quiet_NaN();
+  double r = 0, m = 0;
+  for (int k = 0; k < settings_.window; ++k) {
+    r += residual2_[k];
+    m += move2_[k];
+  }
+  return m > 0 ? std::sqrt(r / m) : std::numeric_limits<double>::quiet_NaN();
+}
+
+bool PredictionTrigger::observe(const Eigen::MatrixXd& jinv, const Eigen::VectorXd& u, const Eigen::VectorXd& chi) {
+  if (jinv.rows() != u.size() || jinv.cols() != chi.size() || !u.allFinite() || !chi.allFinite() || !jinv.allFinite())
+    return false;
+  double r2 = 0;  // ||J^+ chi - u||^2, row by row: no temporary
+  for (int a = 0; a < u.size(); ++a) {
+    const double r = jinv.row(a).dot(chi) - u[a];
+    r2 += r * r;
+  }
+  residual2_[next_] = r2;
+  move2_[next_] = u.squaredNorm();
+  next_ = (next_ + 1) % settings_.window;
+  count_ = std::min(count_ + 1, settings_.window);
+  const double e = error();
+  if (!(e > settings_.threshold)) return false;
+  fired_ = e;
+  clear();
+  return true;
 }
 
 }  // namespace ijpf::filter

@@ -97,6 +97,8 @@ FollowSettings follow_settings(const Scenario& sc) {
   s.range = sc.range_rad;
   s.abort_distance = sc.abort_mm * 1e-3;
   s.online_min_move = sc.online_min_move_mm * 1e-3;
+  s.trigger.threshold = sc.reid_threshold;
+  s.trigger.window = sc.reid_window;
   return s;
 }
 
@@ -151,13 +153,8 @@ class GraspEvents : public Observer {
 
 std::unique_ptr<filter::Estimator> make_online_estimator(const Scenario& sc, const Identification& id) {
   if (sc.online == "off") return nullptr;
-  // The belief identification left: its estimate, and its spread as independent stds (floored:
-  // an entry the moves pinned down still gets some room to move).
-  filter::Prior belief;
-  belief.mean = id.jinv;
-  belief.std = id.spread.cwiseMax(1e-3 * id.jinv.cwiseAbs().maxCoeff()).cwiseMax(1e-6);
-  if (belief.std.rows() != belief.mean.rows() || belief.std.cols() != belief.mean.cols())
-    belief.std = Eigen::MatrixXd::Constant(belief.mean.rows(), belief.mean.cols(), 0.1 * id.jinv.cwiseAbs().maxCoeff());
+  // The belief identification left.
+  const filter::Prior belief = belief_from(id.jinv, id.spread);
   if (sc.online == "broyden") return std::make_unique<filter::BroydenJacobian>(belief, filter::BroydenSettings{});
   filter::KalmanSettings k;
   k.sigma = sc.sigma;
@@ -286,7 +283,16 @@ RunReport run_experiment(const Scenario& scenario, const RunOptions& o) {
 
   // Algorithm 2 along the path, with J^+ fixed or learnt on from the control steps.
   const std::unique_ptr<filter::Estimator> online = make_online_estimator(sc, id);
-  const FollowResult fr = follow(loop, id.jinv, shape, id.home, follow_settings(sc), online.get());
+  // Re-identification on the trigger: Algorithm 1's settings and draws, the prior's spread.
+  Reidentify reid;
+  reid.identify = identify_settings(sc);
+  reid.convergence.epsilon = sc.epsilon;
+  reid.sigma = sc.sigma;
+  reid.prior_std = prior.std;
+  reid.rng = &rng;
+  reid.max = sc.reid_max;
+  const FollowResult fr =
+      follow(loop, id.jinv, shape, id.home, follow_settings(sc), online.get(), sc.reidentify ? &reid : nullptr);
   hand.deactivate();
   report.outcome = fr.outcome;
   report.summary = metrics.summary();

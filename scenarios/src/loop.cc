@@ -49,8 +49,10 @@ Outcome HandLoop::write(const Eigen::VectorXd& goals) {
   return {};
 }
 
-Identification identify(HandLoop& loop, filter::Estimator& est, filter::Rng& rng, const IdentifySettings& s) {
+Identification identify(HandLoop& loop, filter::Estimator& est, filter::Rng& rng, const IdentifySettings& s,
+                        int reidentification) {
   Identification id;
+  id.reidentification = reidentification;
   id.estimator = est.name();
   auto finish = [&](Outcome o) {
     id.outcome = std::move(o);
@@ -87,6 +89,7 @@ Identification identify(HandLoop& loop, filter::Estimator& est, filter::Rng& rng
       if (Outcome o = loop.write(goals); !o.ok()) return o;
     if (Outcome o = loop.sense(); !o.ok()) return o;
     rec->index = ++made;
+    rec->reidentification = reidentification;
     rec->held_out = held_out;
     rec->goals = goals;
     const Sample& now = loop.now();
@@ -133,9 +136,28 @@ Identification identify(HandLoop& loop, filter::Estimator& est, filter::Rng& rng
   return finish({});
 }
 
+filter::Prior belief_from(const Eigen::MatrixXd& jinv, const Eigen::MatrixXd& spread) {
+  filter::Prior belief;
+  belief.mean = jinv;
+  const double scale = jinv.size() ? jinv.cwiseAbs().maxCoeff() : 0.0;
+  if (spread.rows() == jinv.rows() && spread.cols() == jinv.cols() && spread.allFinite())
+    belief.std = spread.cwiseMax(1e-3 * scale).cwiseMax(1e-6);
+  else
+    belief.std = Eigen::MatrixXd::Constant(jinv.rows(), jinv.cols(), std::max(0.1 * scale, 1e-6));
+  return belief;
+}
+
 FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& shape, const Eigen::VectorXd& home,
-                    const FollowSettings& s, filter::Estimator* online) {
+                    const FollowSettings& s, filter::Estimator* online, const Reidentify* reid) {
   FollowResult out;
+  out.reidentify = reid != nullptr;
+  if (reid) {
+    if (!reid->rng) throw std::invalid_argument("follow: re-identification needs a random generator for its moves");
+    if (jinv.cols() != 3) throw std::invalid_argument("follow: re-identification needs a J^+ of the POM's position (actuators x 3)");
+    if (reid->prior_std.rows() != jinv.rows() || reid->prior_std.cols() != 3 || !(reid->prior_std.array() > 0).all())
+      throw std::invalid_argument("follow: re-identification needs the prior's std, actuators x 3, every entry > 0");
+  }
+  filter::PredictionTrigger trigger(s.trigger);  // throws on bad settings, before anything moves
   if (online) {
     out.online = online->name();
     if (online->actuators() != jinv.rows() || online->pose_dims() != 3)
@@ -192,6 +214,45 @@ FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& sh
   };
   const int max_steps = static_cast<int>(plan.followed.size()) * (s.follower.max_steps_per_waypoint + 1) + 100;
   const bool guard = s.follower.grip_floor > 0;
+  Eigen::MatrixXd in_use = jinv;  // the J^+ the follower steers with
+  Eigen::VectorXd u_before(jinv.rows()), du(jinv.rows()), chi = Eigen::VectorXd::Zero(3);
+  std::optional<Eigen::Vector3d> pom_before;
+  int waypoint = 0;  // of the followed path, as the last step saw it
+  // Re-identification: Algorithm 1 again from the current belief, then back to where the path
+  // was. Its outcome: kOk, or why the path has to stop.
+  auto reidentify = [&]() -> Outcome {
+    Reidentified r;
+    r.step = out.steps;
+    r.waypoint = waypoint - plan.approach;
+    r.prediction_error = trigger.fired_error();
+    const int k = static_cast<int>(out.reidentifications.size()) + 1;
+    const Eigen::VectorXd hold = goals;
+    filter::Prior belief;
+    belief.mean = in_use;
+    belief.std = reid->prior_std;
+    filter::KalmanSettings exact;
+    exact.sigma = reid->sigma;
+    filter::KalmanJacobian est(belief, exact, reid->convergence);
+    IdentifySettings is = reid->identify;
+    is.held_out = 0;
+    const Identification rid = identify(loop, est, *reid->rng, is, k);
+    r.moves = rid.iterations;
+    r.converged = rid.outcome.ok() && rid.converged;
+    if (r.converged && follower.set_jinv(rid.jinv)) {
+      r.jinv_change = (rid.jinv - in_use).norm() / in_use.norm();
+      in_use = rid.jinv;
+      if (online) online->restart(belief_from(rid.jinv, rid.spread));
+    } else {
+      r.converged = false;
+    }
+    out.reidentifications.push_back(r);
+    if (!rid.outcome.ok()) return rid.outcome;
+    // Back to where the path was, held as an exploratory move is, so the POM has settled.
+    goals = hold;
+    for (int p = 0; p <= is.settle_periods; ++p)
+      if (Outcome o = loop.write(goals); !o.ok()) return o;
+    return loop.sense();
+  };
   while (!follower.done() && out.steps < max_steps) {
     const Sample& now = loop.now();
     // The grip guard reads the actuators' loads: a backend that stops reporting them is a
@@ -210,6 +271,9 @@ FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& sh
     rec.follow = &st;
     rec.goals = &goals;
     rec.on_shape = st.waypoint >= plan.approach;
+    rec.prediction_error = trigger.error();
+    rec.reidentifications = static_cast<int>(out.reidentifications.size());
+    waypoint = st.waypoint;
     std::string stop;
     StageStatus why = StageStatus::kOk;
     if (st.status == control::FollowStatus::kTagLost) {
@@ -238,26 +302,36 @@ FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& sh
       shape_results();
       return end(o, stopped_text(o));
     }
-    Eigen::VectorXd u_before;  // for the online estimator: `now` is replaced by sense()
-    std::optional<Eigen::Vector3d> pom_before;
-    if (online) {
-      u_before = now.reading.positions;
-      pom_before = now.pom;
-    }
+    // The step as a measured move (`now` is replaced by sense()): for the trigger and the online
+    // estimator.
+    u_before = now.reading.positions;
+    pom_before = now.pom;
     if (Outcome o = loop.sense(); !o.ok()) {
       shape_results();
       return end(o, stopped_text(o));
     }
+    const Sample& after = loop.now();
+    if (!pom_before || !after.pom || (*after.pom - *pom_before).norm() < s.online_min_move) {
+      if (online) ++out.online_skipped;
+      continue;
+    }
+    chi = *after.pom - *pom_before;
+    du = after.reading.positions - u_before;
+    // Predicted with the J^+ that chose the step (a J^+ of position and rotation is not measured).
+    const bool fired = in_use.cols() == 3 && trigger.observe(in_use, du, chi);
     if (online) {
-      const Sample& after = loop.now();
-      if (!pom_before || !after.pom || (*after.pom - *pom_before).norm() < s.online_min_move) {
-        ++out.online_skipped;
+      const filter::StepReport rep = online->update(du, chi);
+      if (rep.status == filter::Status::kOk && follower.set_jinv(online->estimate())) {
+        in_use = online->estimate();
+        ++out.online_updates;
       } else {
-        Eigen::VectorXd chi = Eigen::VectorXd::Zero(online->pose_dims());
-        chi.head<3>() = *after.pom - *pom_before;
-        const filter::StepReport rep = online->update(after.reading.positions - u_before, chi);
-        if (rep.status == filter::Status::kOk && follower.set_jinv(online->estimate())) ++out.online_updates;
-        else ++out.online_rejected;
+        ++out.online_rejected;
+      }
+    }
+    if (fired && reid && static_cast<int>(out.reidentifications.size()) < reid->max) {
+      if (Outcome o = reidentify(); !o.ok()) {
+        shape_results();
+        return end(o, stopped_text(o));
       }
     }
   }

@@ -81,12 +81,19 @@ void ProgressPrinter::on_explore(const ExploreRecord& r) {
     say("  move " + std::to_string(r.index) + ": the estimator could not use it (" + filter::to_string(r.report.status) + ")");
     return;
   }
-  say("  move " + std::to_string(r.report.iteration) + ": prediction error " +
+  if (r.reidentification > 0 && r.report.iteration == 1)
+    say("re-identification " + std::to_string(r.reidentification) + ": the J^+ in use no longer predicts the steps; holding the path");
+  say(std::string(r.reidentification > 0 ? "  re-identification move " : "  move ") + std::to_string(r.report.iteration) + ": prediction error " +
       std::to_string(r.report.prediction_error) + (r.report.converged ? " (converged)" : ""));
 }
 
 void ProgressPrinter::on_identified(const Identification& id) {
   if (!id.outcome.ok()) return;  // the run says why it stopped
+  if (id.reidentification > 0) {
+    say("re-identification " + std::to_string(id.reidentification) + ": " + std::to_string(id.iterations) + " moves, " +
+        (id.converged ? "converged; the path goes on with the new J^+" : "not converged; the path goes on with the J^+ it had"));
+    return;
+  }
   std::ostringstream m;
   m << "J^+ estimate (rad per mm):\n" << id.jinv / 1000;
   say(m.str());
@@ -131,7 +138,8 @@ void ProgressPrinter::on_path_end(const FollowResult& r) {
 
 const char* PathCsvRecorder::header() {
   return "step,time_s,goal_x_mm,goal_y_mm,goal_z_mm,pom_x_mm,pom_y_mm,pom_z_mm,true_x_mm,true_y_mm,true_z_mm,"
-         "u_thumb,u_right,u_left,tension_thumb_n,tension_right_n,tension_left_n,status,phase,grip\n";
+         "u_thumb,u_right,u_left,tension_thumb_n,tension_right_n,tension_left_n,status,phase,grip,prediction_error,"
+         "reidentifications\n";
 }
 
 void PathCsvRecorder::on_step(const StepRecord& r) {
@@ -142,11 +150,11 @@ void PathCsvRecorder::on_step(const StepRecord& r) {
   const Eigen::VectorXd tension = truth_ ? truth_->tendon_tensions() : Eigen::VectorXd::Constant(goals.size(), NAN);
   const Eigen::Vector3d g = 1e3 * st.goal, t = 1e3 * truth;
   const Eigen::Vector3d p = now.pom ? Eigen::Vector3d(1e3 * *now.pom) : Eigen::Vector3d::Constant(NAN);
-  char line[640];
-  std::snprintf(line, sizeof line, "%d,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.2f,%.2f,%.2f,%s,%s,%d\n",
+  char line[700];
+  std::snprintf(line, sizeof line, "%d,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.2f,%.2f,%.2f,%s,%s,%d,%.4f,%d\n",
                 r.step, now.frame.stamp, g.x(), g.y(), g.z(), p.x(), p.y(), p.z(), t.x(), t.y(), t.z(), goals[0],
                 goals[1], goals[2], tension[0], tension[1], tension[2], control::to_string(st.status),
-                r.on_shape ? "path" : "approach", st.grip ? 1 : 0);
+                r.on_shape ? "path" : "approach", st.grip ? 1 : 0, r.prediction_error, r.reidentifications);
   text_ += line;
 }
 
@@ -212,6 +220,7 @@ void MetricsRecorder::on_sample(const Sample& s) {
 }
 
 void MetricsRecorder::on_identified(const Identification& id) {
+  if (id.reidentification > 0) return;  // the path's re-identifications are in on_path_end's result
   identification_ = {{"iterations", id.iterations},
                      {"converged", id.converged},
                      {"estimator", id.estimator},
@@ -283,6 +292,13 @@ void MetricsRecorder::on_path_end(const FollowResult& r) {
   if (!r.online.empty())
     j["online"] = {{"estimator", r.online}, {"updates", r.online_updates}, {"skipped", r.online_skipped},
                    {"rejected", r.online_rejected}};
+  if (r.reidentify) {
+    nlohmann::json events = nlohmann::json::array();
+    for (const Reidentified& e : r.reidentifications)
+      events.push_back({{"step", e.step}, {"waypoint", e.waypoint}, {"prediction_error", r3(e.prediction_error)},
+                        {"moves", e.moves}, {"converged", e.converged}, {"jinv_change", r3(e.jinv_change)}});
+    j["reidentifications"] = {{"count", static_cast<int>(r.reidentifications.size())}, {"events", events}};
+  }
   j["stopped"] = r.stopped.empty() ? nlohmann::json() : nlohmann::json(r.stopped);
   j["wall_time_s"] = std::round((now_s() - start_) * 10) / 10;
   j["sim_time_s"] = std::round(stamp_ * 10) / 10;

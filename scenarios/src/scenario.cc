@@ -75,6 +75,10 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
              {"online_forgetting", [&](auto& m, auto& q) { s.online_forgetting = r.number(m, q, 0.5, 1); }},
              {"online_process_std", [&](auto& m, auto& q) { s.online_process_std = r.number(m, q, 0, 100); }},
              {"online_min_move_mm", [&](auto& m, auto& q) { s.online_min_move_mm = r.number(m, q, 0, 1); }},
+             {"reidentify", [&](auto& m, auto& q) { s.reidentify = r.boolean(m, q); }},
+             {"reid_threshold", [&](auto& m, auto& q) { s.reid_threshold = r.number(m, q, 0.01, 10); }},
+             {"reid_window", [&](auto& m, auto& q) { s.reid_window = r.integer(m, q, 1, 1000); }},
+             {"reid_max", [&](auto& m, auto& q) { s.reid_max = r.integer(m, q, 0, 100); }},
          });
        }},
       {"control", [&](auto& n, auto& k) {

@@ -16,6 +16,7 @@
 
 #include "ijpf/filter/linear_posterior.h"
 #include "ijpf/filter/online.h"
+#include "ijpf/filter/particle_filter.h"
 #include "ijpf/filter/synthetic.h"
 
 // Every heap allocation in the process, counted while `counting` is set (Eigen allocates with
@@ -201,6 +202,106 @@ TEST(OnlineEstimators, BadSettingsAreRefusedByName) {
   const Eigen::MatrixXd j0 = br.estimate();
   EXPECT_EQ(br.update(Eigen::Vector3d(NAN, 0, 0), Eigen::Vector3d(1e-3, 0, 0)).status, Status::kBadInput);
   EXPECT_EQ(br.estimate(), j0);
+}
+
+// The grasp turned: the POM moves as before but about the camera's z axis turned a quarter turn.
+SyntheticSystem turned(SyntheticSystem s) {
+  Eigen::Matrix3d rz;
+  rz << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+  s.jacobian = rz * s.jacobian;
+  s.jinv = s.jacobian.completeOrthogonalDecomposition().pseudoInverse();
+  return s;
+}
+
+// The trigger at its defaults, at the twin's noise: its window's error on the twin's training
+// paths whose grasp held had a median of 0.16 to 0.59 (seed to seed) at the shipped spacing, so
+// the steps here carry tracker noise of 0.6 (the truth predicts them within 60%). On noise alone
+// it never fires in 20 trials of 2,000 steps; after the grasp turns a quarter turn it fires
+// within the window's steps and a few more, on every trial.
+TEST(PredictionTrigger, FiresOnAStepChangeAndNotOnTheTwinsNoise) {
+  const TriggerSettings ts;  // the defaults
+  int fired_on_noise = 0, latest = 0;
+  double worst_noise = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    Rng rng(400 + seed);
+    const SyntheticSystem sys = make_synthetic_system(3, 3.0, 0.6, rng);
+    PredictionTrigger trigger(ts);
+    for (const Move& m : sample_moves(sys, 2000, rng)) {
+      fired_on_noise += trigger.observe(sys.jinv, m.u, m.chi_delta);
+      if (std::isfinite(trigger.error())) worst_noise = std::max(worst_noise, trigger.error());
+    }
+    const SyntheticSystem after = turned(sys);
+    int n = 0;
+    bool fired = false;
+    for (const Move& m : sample_moves(after, 200, rng)) {
+      ++n;
+      if ((fired = trigger.observe(sys.jinv, m.u, m.chi_delta))) break;
+    }
+    EXPECT_TRUE(fired) << "seed " << seed;
+    EXPECT_GT(trigger.fired_error(), ts.threshold);
+    EXPECT_EQ(trigger.steps(), 0);  // a fresh window after firing
+    latest = std::max(latest, n);
+  }
+  std::printf("noise alone: %d fired, the window's error at most %.3f; the turned grasp: fired after %d steps at most\n",
+              fired_on_noise, worst_noise, latest);
+  EXPECT_EQ(fired_on_noise, 0);
+  EXPECT_LE(latest, ts.window + 12);
+}
+
+TEST(PredictionTrigger, IsTheRelativeErrorOverItsWindowAndRefusesBadInput) {
+  PredictionTrigger t({0.5, 2});
+  const Eigen::Matrix3d jinv = Eigen::Matrix3d::Identity();
+  EXPECT_TRUE(std::isnan(t.error()));
+  EXPECT_FALSE(t.observe(jinv, Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(1, 0, 0)));  // predicted exactly
+  EXPECT_FALSE(t.observe(jinv, Eigen::Vector3d(0, 2, 0), Eigen::Vector3d(0, 1, 0)));  // residual 1 of 2
+  // sqrt((0 + 1) / (1 + 4)): a ratio of sums
+  EXPECT_NEAR(t.error(), std::sqrt(1.0 / 5.0), 1e-12);
+  EXPECT_FALSE(t.observe(jinv, Eigen::Vector3d(NAN, 0, 0), Eigen::Vector3d(0, 1, 0)));  // left out
+  EXPECT_FALSE(t.observe(jinv, Eigen::Vector2d(1, 0), Eigen::Vector3d(0, 1, 0)));
+  EXPECT_NEAR(t.error(), std::sqrt(1.0 / 5.0), 1e-12);
+  // The oldest step leaves the window: (1 + 1) / (4 + 1) = 0.4, over 0.5^2: it fires.
+  EXPECT_TRUE(t.observe(jinv, Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0, 0, 0)));
+  EXPECT_NEAR(t.fired_error(), std::sqrt(2.0 / 5.0), 1e-12);
+  EXPECT_EQ(t.steps(), 0);
+  EXPECT_THROW(PredictionTrigger({0.0, 5}), std::invalid_argument);
+  EXPECT_THROW(PredictionTrigger({1.0, 0}), std::invalid_argument);
+#if !defined(__SANITIZE_ADDRESS__)
+  const Eigen::MatrixXd j = jinv;  // sized before counting, as the follower's are
+  const Eigen::VectorXd u = Eigen::Vector3d(1, 0, 0), chi = Eigen::Vector3d(1, 0, 0);
+  allocations = 0;
+  counting = true;
+  for (int k = 0; k < 100; ++k) t.observe(j, u, chi);
+  counting = false;
+  EXPECT_EQ(allocations.load(), 0);
+#endif
+}
+
+// Re-identification hands an online estimator what it found: its estimate and spread become the
+// belief's, and the convergence test starts again; the particle filter cannot and says so.
+TEST(OnlineEstimators, RestartFromABeliefAndTheParticleFilterCannot) {
+  Rng rng(9);
+  const SyntheticSystem sys = make_synthetic_system(3, 3.0, 0.03, rng);
+  const Prior prior = broad_prior(sys, rng);
+  Prior belief = narrow_prior(sys, 0.05, rng);
+  for (Case& c : estimators(prior, sys.residual_sigma)) {
+    for (const Move& m : sample_moves(sys, 30, rng)) c.est->update(m);
+    ASSERT_TRUE(c.est->converged()) << c.label;
+    ASSERT_TRUE(c.est->restart(belief)) << c.label;
+    EXPECT_EQ(c.est->estimate(), belief.mean) << c.label;
+    EXPECT_TRUE(c.est->spread().isApprox(belief.std, 1e-12)) << c.label;
+    EXPECT_FALSE(c.est->converged()) << c.label;
+    Prior wrong = belief;
+    wrong.std = Eigen::MatrixXd::Ones(2, 3);
+    EXPECT_FALSE(c.est->restart(wrong)) << c.label;
+    EXPECT_EQ(c.est->estimate(), belief.mean) << c.label;
+  }
+  ParticleFilterSettings ps;
+  ps.particles = 100;
+  ps.sigma = sys.residual_sigma;
+  ParticleFilter pf(prior, ps, Rng(3));
+  const Eigen::MatrixXd before = pf.estimate();
+  EXPECT_FALSE(pf.restart(belief));
+  EXPECT_EQ(pf.estimate(), before);
 }
 
 }  // namespace

@@ -347,6 +347,74 @@ TEST(Follow, AnOnlineEstimatorFollowsAGraspThatChangesAFixedJinvDoesNot) {
   EXPECT_LT(reached[0], reached[1]);
 }
 
+// Issue 19: the same change with J^+ fixed and the trigger on: its window of prediction errors
+// fills with the new steps, it fires, Algorithm 1 runs again from the J^+ in use, and the path
+// finishes with the new J^+; the same path without the change never fires (the fake hand has no
+// noise: a right J^+ predicts every step exactly).
+TEST(Follow, TheTriggerReidentifiesWhenTheGraspChangesAndOnlyThen) {
+  FollowSettings s = follow_settings_for_tests();
+  s.follower.max_actuator_step = 0.02;
+  s.follower.max_steps_per_waypoint = 20;
+  s.follower.tolerance = 0.1e-3;
+  s.online_min_move = 1e-6;
+  s.trigger.window = 4;
+  s.trigger.threshold = 0.3;
+  for (const bool change : {false, true}) {
+    Rig rig;
+    GraspChange grasp(rig.hand, change ? 5 : 1 << 30);
+    Log log;
+    rig.loop.add_observer(&grasp);
+    rig.loop.add_observer(&log);
+    const Eigen::Matrix3d jinv = rig.hand.J.inverse();
+    Reidentify reid;
+    reid.identify.held_out = 3;  // ignored: re-identification holds none back
+    reid.prior_std = Eigen::MatrixXd::Constant(3, 3, 3 * jinv.cwiseAbs().maxCoeff());
+    reid.rng = &rig.rng;
+    reid.max = 2;
+    const FollowResult r = follow(rig.loop, jinv, square(), rig.hand.u0, s, nullptr, &reid);
+    EXPECT_TRUE(r.outcome.ok()) << r.outcome.message;
+    EXPECT_TRUE(r.reidentify);
+    int reached = 0;
+    for (const auto& w : r.results) reached += w.reached;
+    EXPECT_EQ(reached, static_cast<int>(square().waypoints.size())) << (change ? "changed" : "unchanged");
+    if (!change) {
+      EXPECT_TRUE(r.reidentifications.empty());
+      EXPECT_EQ(log.identified, 0);
+      continue;
+    }
+    ASSERT_EQ(r.reidentifications.size(), 1u);
+    const Reidentified& e = r.reidentifications[0];
+    EXPECT_GT(e.step, 5);
+    EXPECT_LE(e.step, 5 + 2 * s.trigger.window);  // the window's steps after the change, and a few left out
+    EXPECT_GT(e.prediction_error, s.trigger.threshold);
+    EXPECT_TRUE(e.converged);
+    EXPECT_GE(e.moves, 3);
+    // The x row of J tripled: J^+'s x column shrinks to a third, a change of about 0.5 of J^+.
+    EXPECT_GT(e.jinv_change, 0.2);
+    // Its moves were told as re-identification 1, with no moves held out, and it was announced.
+    EXPECT_EQ(log.identified, 1);
+    ASSERT_GE(static_cast<int>(log.moves.size()), e.moves);
+    for (const ExploreRecord& m : log.moves) {
+      EXPECT_EQ(m.reidentification, 1);
+      EXPECT_FALSE(m.held_out);
+    }
+  }
+}
+
+// Re-identification needs its draws and a prior's std of J^+'s shape, refused before anything moves.
+TEST(Follow, ReidentificationWithoutItsInputsIsRefused) {
+  Rig rig;
+  Reidentify reid;
+  reid.prior_std = Eigen::MatrixXd::Constant(3, 3, 1.0);
+  EXPECT_THROW(follow(rig.loop, rig.hand.J.inverse(), square(), rig.hand.u0, follow_settings_for_tests(), nullptr, &reid),
+               std::invalid_argument);
+  reid.rng = &rig.rng;
+  reid.prior_std = Eigen::MatrixXd::Constant(3, 2, 1.0);
+  EXPECT_THROW(follow(rig.loop, rig.hand.J.inverse(), square(), rig.hand.u0, follow_settings_for_tests(), nullptr, &reid),
+               std::invalid_argument);
+  EXPECT_EQ(rig.hand.writes_before_read.size(), 0u);
+}
+
 TEST(Recorders, WriteEveryOutputOfARun) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(::testing::TempDir()) / ("ijpf_recorders_" + std::to_string(getpid()));

@@ -9,6 +9,8 @@
 
 namespace ijpf::filter {
 
+struct Prior;  // prior.h
+
 // One exploratory move: the actuator move and the POM change it caused.
 struct Move {
   Eigen::VectorXd u;          // actuators; servo rad
@@ -71,6 +73,12 @@ class Estimator {
   virtual Eigen::MatrixXd spread() const = 0;
   virtual std::string name() const = 0;
 
+  // Starts the belief again at `belief` (its mean and independent stds), keeping the settings,
+  // and clears the convergence test: re-identification hands an online estimator what it found.
+  // False, with nothing changed, for an estimator that cannot (the particle filters) or a belief
+  // of the wrong shape.
+  bool restart(const Prior& belief);
+
   int actuators() const { return actuators_; }
   int pose_dims() const { return pose_dims_; }
   int iterations() const { return iterations_; }
@@ -81,6 +89,8 @@ class Estimator {
   Estimator(int actuators, int pose_dims, const ConvergenceSettings& convergence);
 
  private:
+  // Restarts from a belief of the right shape; false where the estimator cannot.
+  virtual bool do_restart(const Prior&) { return false; }
   // Uses a validated move; fills the estimator-specific fields of the report.
   virtual Status do_update(const Eigen::VectorXd& u, const Eigen::VectorXd& chi_delta,
                            StepReport* report) = 0;

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,7 @@ class KalmanJacobian final : public Estimator {
 
  private:
   Status do_update(const Eigen::VectorXd& u, const Eigen::VectorXd& chi, StepReport* report) override;
+  bool do_restart(const Prior& belief) override;
 
   KalmanSettings settings_;
   Eigen::MatrixXd mean_, mean_next_;
@@ -72,11 +74,50 @@ class BroydenJacobian final : public Estimator {
 
  private:
   Status do_update(const Eigen::VectorXd& u, const Eigen::VectorXd& chi, StepReport* report) override;
+  bool do_restart(const Prior& belief) override;
 
   BroydenSettings settings_;
   Eigen::MatrixXd jinv_, prior_std_;
   Eigen::VectorXd residual_;  // scratch
   int skipped_ = 0;
+};
+
+// When to re-identify (issue 19): the relative prediction error of the J^+ in use over the last
+// `window` informative control steps, sqrt(sum ||J^+ chi - u||^2 / sum ||u||^2), as
+// prediction_error() computes it over moves. A ratio of sums, not a mean of ratios: one step
+// whose u is nearly zero cannot set it off. It fires when the window is full and the error is
+// over `threshold`, then starts a fresh window, so that it needs `window` new steps to fire again.
+// Tracker noise alone gives a floor that depends on how long the steps are against the noise
+// (docs/scenarios.md has the twin's); the threshold sits above it.
+// The defaults (docs/scenarios.md) were set on the twin's training seeds: at the shipped 0.05 mm
+// spacing the window's error on paths whose grasp holds reached 0.79 at most, so 1.0 (the J^+
+// predicts the steps no better than predicting no move at all) does not fire on noise.
+struct TriggerSettings {
+  double threshold = 1.0;  // relative
+  int window = 36;         // control steps
+};
+
+class PredictionTrigger {
+ public:
+  // Throws std::invalid_argument naming the setting (threshold > 0, window >= 1).
+  explicit PredictionTrigger(const TriggerSettings& settings);
+
+  // One control step: the actuators' change u the encoders saw and the POM change chi, predicted
+  // with `jinv` (the J^+ that chose the step). True when it fires. A step with a non-finite value
+  // or a size that does not match is left out (false). Allocation-free.
+  bool observe(const Eigen::MatrixXd& jinv, const Eigen::VectorXd& u, const Eigen::VectorXd& chi);
+  // The current window's error; NaN until it holds `window` steps.
+  double error() const;
+  int steps() const { return count_; }  // in the current window
+  double fired_error() const { return fired_; }  // the window's error when it last fired (NaN: never)
+  void clear();
+  const TriggerSettings& settings() const { return settings_; }
+
+ private:
+  TriggerSettings settings_;
+  std::vector<double> residual2_, move2_;  // ring buffers
+  int next_ = 0, count_ = 0;
+  double fired_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace ijpf::filter

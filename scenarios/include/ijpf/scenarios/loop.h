@@ -14,6 +14,8 @@
 #include "ijpf/control/follower.h"
 #include "ijpf/control/path.h"
 #include "ijpf/filter/estimator.h"
+#include "ijpf/filter/online.h"
+#include "ijpf/filter/prior.h"
 #include "ijpf/filter/rng.h"
 #include "ijpf/hal/hand.h"
 #include "ijpf/hal/profile.h"
@@ -52,6 +54,7 @@ struct Sample {
 // One exploratory move of identification, as the observers see it.
 struct ExploreRecord {
   int index = 0;             // 1-based over every move made, held-out ones included
+  int reidentification = 0;  // 0: identification; k: the path's k-th re-identification
   bool held_out = false;     // kept back from the estimator to measure it
   Eigen::VectorXd goals;     // servo rad: where the actuators were sent
   std::optional<filter::Move> move;  // empty when the tag was lost before or after the move
@@ -60,6 +63,7 @@ struct ExploreRecord {
 
 struct Identification {
   Outcome outcome;
+  int reidentification = 0;  // 0: identification before the path; k: the path's k-th re-identification
   std::string estimator;     // the estimator's name
   Eigen::MatrixXd jinv;      // actuator rad per POM m: the estimate Algorithm 2 uses
   Eigen::MatrixXd spread;    // element-wise std of the belief
@@ -90,6 +94,20 @@ struct StepRecord {
   const Eigen::VectorXd* goals = nullptr;  // servo rad: the goals that brought the hand there
   bool on_shape = false;                   // the goal is one of the shape's, not the approach's
   bool applied = false;                    // the step's actuator change is sent to the hand (zero while waiting)
+  // The re-identification trigger's window: the relative prediction error of the J^+ in use over
+  // the last informative steps (NaN until the window is full), and re-identifications so far.
+  double prediction_error = std::numeric_limits<double>::quiet_NaN();
+  int reidentifications = 0;
+};
+
+// One re-identification along the path (issue 19): where the trigger fired and what came of it.
+struct Reidentified {
+  int step = 0;                 // the control step after which it fired
+  int waypoint = 0;             // the followed path's waypoint being driven to (shape index; negative: approach)
+  double prediction_error = 0;  // the trigger window's error when it fired
+  int moves = 0;                // exploratory moves given to the estimator
+  bool converged = false;       // false: the J^+ in use was kept
+  double jinv_change = 0;       // ||J^+ after - J^+ before|| / ||J^+ before|| (0 when kept)
 };
 
 struct FollowResult {
@@ -98,6 +116,8 @@ struct FollowResult {
   // left out as too short (or with the tag lost), and could not use.
   std::string online;
   int online_updates = 0, online_skipped = 0, online_rejected = 0;
+  bool reidentify = false;  // the trigger could re-identify (else it only measured)
+  std::vector<Reidentified> reidentifications;
   std::string stopped;  // why the path was cut short; empty when it was not
   // The shape's waypoints, in order, as the follower left them (index: into PathPlan::waypoints).
   std::vector<control::WaypointResult> results;
@@ -111,7 +131,7 @@ class Observer {
   virtual ~Observer() = default;
   virtual void on_sample(const Sample&) {}               // every sample the loop takes
   virtual void on_explore(const ExploreRecord&) {}       // each exploratory move
-  virtual void on_identified(const Identification&) {}
+  virtual void on_identified(const Identification&) {}  // also after each re-identification (see its field)
   virtual void on_path_start(const PathPlan&) {}
   virtual void on_step(const StepRecord&) {}             // each control step, before it is applied
   virtual void on_path_end(const FollowResult&) {}
@@ -158,8 +178,10 @@ struct IdentifySettings {
 // it converges or max_iterations moves were given (a move the estimator cannot use counts too);
 // then held_out more moves. Takes the first sample itself. The observers hear on_identified
 // however it ended (see the outcome).
+// `reidentification` is passed to the observers in the records (0: the identification before
+// the path).
 Identification identify(HandLoop& loop, filter::Estimator& estimator, filter::Rng& rng,
-                        const IdentifySettings& settings);
+                        const IdentifySettings& settings, int reidentification = 0);
 
 struct FollowSettings {
   control::FollowerSettings follower;
@@ -170,6 +192,24 @@ struct FollowSettings {
   // Online learning (issue 19): a control step whose POM change is shorter than this is not
   // given to the online estimator (mostly tracker noise).
   double online_min_move = 2e-5;  // m
+  // The prediction-error window over the same steps: measured on every path, for path.csv; it
+  // re-identifies only where follow() is given a Reidentify.
+  filter::TriggerSettings trigger;
+};
+
+// Re-identification along the path (issue 19): when the trigger fires, the follower holds,
+// Algorithm 1 runs again around where the actuators are, from the current belief (its mean: the
+// J^+ in use; its spread: the prior's, since a changed grasp's J^+ may lie wherever a grasp's
+// may), with the exact posterior (a static KalmanJacobian, the convergence test of `convergence`),
+// the actuators go back to where they were, and the path resumes with the new J^+ (if it
+// converged) and the online estimator, if any, restarted from it.
+struct Reidentify {
+  IdentifySettings identify;           // its exploratory moves (held_out is ignored: none are held)
+  filter::ConvergenceSettings convergence;
+  double sigma = 0.003;                // servo rad, as equation 8's
+  Eigen::MatrixXd prior_std;           // actuators x 3, rad per m
+  filter::Rng* rng = nullptr;          // the exploration's draws
+  int max = 3;                         // per path; the trigger only measures after that
 };
 
 // A shape to draw: its waypoints relative to the POM's start (m, resampled) and the indices of
@@ -188,8 +228,13 @@ struct Shape {
 // its estimate is the J^+ of the steps after: an estimator that keeps learning and, if it
 // forgets, follows a J^+ that drifts.
 // Throws std::invalid_argument only for a bad J^+ or shape (before anything moves).
+// The belief an estimator that goes on from an estimate starts with: its mean, and its spread as
+// independent stds, floored (an entry the moves pinned down still gets some room to move).
+filter::Prior belief_from(const Eigen::MatrixXd& jinv, const Eigen::MatrixXd& spread);
+
+// With `reidentify`, the trigger re-identifies (above).
 FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& shape,
                     const Eigen::VectorXd& home, const FollowSettings& settings,
-                    filter::Estimator* online = nullptr);
+                    filter::Estimator* online = nullptr, const Reidentify* reidentify = nullptr);
 
 }  // namespace ijpf::scenarios

@@ -58,6 +58,13 @@ struct Scenario {
   double online_forgetting = 0.95;  // rls
   double online_process_std = 2.0;  // kalman: rad per m per step
   double online_min_move_mm = 0.02; // steps with a shorter POM change are left out
+  // Re-identification along the path (issue 19): when the relative prediction error of the J^+
+  // in use over the last reid_window informative steps exceeds reid_threshold, hold, run
+  // Algorithm 1 again from the current belief, resume; at most reid_max times a path.
+  bool reidentify = false;
+  double reid_threshold = 1.0;
+  int reid_window = 36;
+  int reid_max = 3;
 
   // control
   double tolerance_mm = 1.0;
