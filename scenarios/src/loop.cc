@@ -111,8 +111,10 @@ Identification identify(HandLoop& loop, filter::Estimator& est, filter::Rng& rng
     if (!rec.move) {
       loop.notify([&](Observer& ob) { ob.on_explore(rec); });
       if (++id.lost_moves > s.max_lost_moves)
-        return finish({StageStatus::kTagLost, "identification: the tag was lost on more than " +
-                                                  std::to_string(s.max_lost_moves) + " moves"});
+        return finish({StageStatus::kTagLost, (reidentification ? "re-identification " + std::to_string(reidentification)
+                                                                 : std::string("identification")) +
+                                                  ": the tag was lost on more than " + std::to_string(s.max_lost_moves) +
+                                                  " moves"});
       continue;
     }
     const auto t0 = std::chrono::steady_clock::now();
@@ -235,8 +237,10 @@ FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& sh
     filter::KalmanJacobian est(belief, exact, reid->convergence);
     IdentifySettings is = reid->identify;
     is.held_out = 0;
+    is.max_lost_moves = reid->max_lost_moves;
     const Identification rid = identify(loop, est, *reid->rng, is, k);
     r.moves = rid.iterations;
+    r.tag_lost = rid.outcome.status == StageStatus::kTagLost;
     r.converged = rid.outcome.ok() && rid.converged;
     if (r.converged && follower.set_jinv(rid.jinv)) {
       r.jinv_change = (rid.jinv - in_use).norm() / in_use.norm();
@@ -246,7 +250,11 @@ FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& sh
       r.converged = false;
     }
     out.reidentifications.push_back(r);
-    if (!rid.outcome.ok()) return rid.outcome;
+    if (!rid.outcome.ok() && !r.tag_lost) {  // a hand error or a stop request
+      Outcome o = rid.outcome;
+      o.message = "re-identification " + std::to_string(k) + ": " + o.message;
+      return o;
+    }
     // Back to where the path was, held as an exploratory move is, so the POM has settled.
     goals = hold;
     for (int p = 0; p <= is.settle_periods; ++p)

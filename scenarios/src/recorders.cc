@@ -88,6 +88,10 @@ void ProgressPrinter::on_explore(const ExploreRecord& r) {
 }
 
 void ProgressPrinter::on_identified(const Identification& id) {
+  if (id.reidentification > 0 && id.outcome.status == StageStatus::kTagLost) {
+    say(id.outcome.message + "; the path goes on with the J^+ it had");
+    return;
+  }
   if (!id.outcome.ok()) return;  // the run says why it stopped
   if (id.reidentification > 0) {
     say("re-identification " + std::to_string(id.reidentification) + ": " + std::to_string(id.iterations) + " moves, " +
@@ -296,7 +300,8 @@ void MetricsRecorder::on_path_end(const FollowResult& r) {
     nlohmann::json events = nlohmann::json::array();
     for (const Reidentified& e : r.reidentifications)
       events.push_back({{"step", e.step}, {"waypoint", e.waypoint}, {"prediction_error", r3(e.prediction_error)},
-                        {"moves", e.moves}, {"converged", e.converged}, {"jinv_change", r3(e.jinv_change)}});
+                        {"moves", e.moves}, {"converged", e.converged}, {"tag_lost", e.tag_lost},
+                        {"jinv_change", r3(e.jinv_change)}});
     j["reidentifications"] = {{"count", static_cast<int>(r.reidentifications.size())}, {"events", events}};
   }
   j["stopped"] = r.stopped.empty() ? nlohmann::json() : nlohmann::json(r.stopped);

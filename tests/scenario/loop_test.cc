@@ -302,12 +302,13 @@ TEST(Follow, TheGripGuardShapesStepsAndNeedsTheLoads) {
 struct GraspChange : Observer {
   FakeHand& hand;
   int at_step;
-  explicit GraspChange(FakeHand& h, int step) : hand(h), at_step(step) {}
+  double factor;
+  GraspChange(FakeHand& h, int step, double x_factor = 3.0) : hand(h), at_step(step), factor(x_factor) {}
   void on_step(const StepRecord& r) override {
     if (r.step != at_step) return;
     hand.chi0 = hand.pom();  // continuous at the change
     hand.u0 = hand.u;
-    hand.J.row(0) *= 3.0;
+    hand.J.row(0) *= factor;
   }
 };
 
@@ -398,6 +399,49 @@ TEST(Follow, TheTriggerReidentifiesWhenTheGraspChangesAndOnlyThen) {
       EXPECT_EQ(m.reidentification, 1);
       EXPECT_FALSE(m.held_out);
     }
+  }
+}
+
+// A re-identification whose exploration loses the tag gives up after max_lost_moves, goes back
+// to where the path was and resumes with the J^+ in use: the path is not lost with it. Here the
+// grasp changes by half along x (a fixed J^+ then overshoots by 50% a step, which still
+// converges) and the tag is out of view from the second exploratory move until the path resumes.
+struct TagLostWhileExploring : Observer {
+  bool exploring = false;
+  void on_explore(const ExploreRecord& r) override { exploring = r.reidentification > 0; }
+  void on_step(const StepRecord&) override { exploring = false; }
+};
+
+TEST(Follow, AReidentificationThatLosesTheTagResumesThePathWithTheJinvItHad) {
+  FollowSettings s = follow_settings_for_tests();
+  s.follower.max_actuator_step = 0.02;
+  s.follower.max_steps_per_waypoint = 20;
+  s.follower.tolerance = 0.1e-3;
+  s.online_min_move = 1e-6;
+  s.trigger.window = 4;
+  s.trigger.threshold = 0.05;
+  Rig rig;
+  GraspChange grasp(rig.hand, 5, 1.5);
+  TagLostWhileExploring lose;
+  rig.loop.add_observer(&grasp);
+  rig.loop.add_observer(&lose);
+  rig.hand.lost_if = [&](int) { return lose.exploring; };
+  const Eigen::Matrix3d jinv = rig.hand.J.inverse();
+  Reidentify reid;
+  reid.prior_std = Eigen::MatrixXd::Constant(3, 3, 3 * jinv.cwiseAbs().maxCoeff());
+  reid.rng = &rig.rng;
+  reid.max = 2;
+  reid.max_lost_moves = 3;
+  const FollowResult r = follow(rig.loop, jinv, square(), rig.hand.u0, s, nullptr, &reid);
+  EXPECT_TRUE(r.outcome.ok()) << r.outcome.message;
+  int reached = 0;
+  for (const auto& w : r.results) reached += w.reached;
+  EXPECT_EQ(reached, static_cast<int>(square().waypoints.size()));
+  ASSERT_EQ(r.reidentifications.size(), 2u);  // it fired again: the J^+ was still the old one
+  for (const Reidentified& e : r.reidentifications) {
+    EXPECT_TRUE(e.tag_lost);
+    EXPECT_FALSE(e.converged);
+    EXPECT_EQ(e.jinv_change, 0.0);
   }
 }
 

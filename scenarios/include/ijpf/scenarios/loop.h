@@ -107,6 +107,7 @@ struct Reidentified {
   double prediction_error = 0;  // the trigger window's error when it fired
   int moves = 0;                // exploratory moves given to the estimator
   bool converged = false;       // false: the J^+ in use was kept
+  bool tag_lost = false;        // it gave up with the tag lost on too many moves (the J^+ in use was kept)
   double jinv_change = 0;       // ||J^+ after - J^+ before|| / ||J^+ before|| (0 when kept)
 };
 
@@ -202,7 +203,10 @@ struct FollowSettings {
 // J^+ in use; its spread: the prior's, since a changed grasp's J^+ may lie wherever a grasp's
 // may), with the exact posterior (a static KalmanJacobian, the convergence test of `convergence`),
 // the actuators go back to where they were, and the path resumes with the new J^+ (if it
-// converged) and the online estimator, if any, restarted from it.
+// converged) and the online estimator, if any, restarted from it. A re-identification that loses
+// the tag on more than max_lost_moves moves (exploring far along a path can take the tag out of
+// view) goes back and resumes with the J^+ in use: it does not cost the path. A hand error or a
+// stop request during it ends the path as it would any step.
 struct Reidentify {
   IdentifySettings identify;           // its exploratory moves (held_out is ignored: none are held)
   filter::ConvergenceSettings convergence;
@@ -210,6 +214,7 @@ struct Reidentify {
   Eigen::MatrixXd prior_std;           // actuators x 3, rad per m
   filter::Rng* rng = nullptr;          // the exploration's draws
   int max = 3;                         // per path; the trigger only measures after that
+  int max_lost_moves = 5;              // replaces identify.max_lost_moves
 };
 
 // A shape to draw: its waypoints relative to the POM's start (m, resampled) and the indices of
