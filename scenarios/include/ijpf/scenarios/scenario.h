@@ -53,15 +53,16 @@ struct Scenario {
   double settle_s = 0.3;       // after each exploratory move, hold this long before sampling the POM
   // Online learning along the path (issue 19): off (identify, then fix J^+), or an estimator
   // that goes on from identification's belief with each control step: rls (recursive least
-  // squares, forgetting), kalman (process noise), broyden.
-  std::string online = "off";
+  // squares, forgetting), kalman (process noise), broyden. kalman is the default: on training
+  // seeds 1 to 5 it completed every run and had the lowest path error (BENCHMARKS.md).
+  std::string online = "kalman";
   double online_forgetting = 0.95;  // rls
   double online_process_std = 2.0;  // kalman: rad per m per step
   double online_min_move_mm = 0.02; // steps with a shorter POM change are left out
   // Re-identification along the path (issue 19): when the relative prediction error of the J^+
   // in use over the last reid_window informative steps exceeds reid_threshold, hold, run
   // Algorithm 1 again from the current belief, resume; at most reid_max times a path.
-  bool reidentify = false;
+  bool reidentify = true;
   double reid_threshold = 1.0;
   int reid_window = 36;
   int reid_max = 3;
