@@ -348,18 +348,24 @@ TEST(Follow, AnOnlineEstimatorFollowsAGraspThatChangesAFixedJinvDoesNot) {
   EXPECT_LT(reached[0], reached[1]);
 }
 
-// Issue 19: the same change with J^+ fixed and the trigger on: its window of prediction errors
-// fills with the new steps, it fires, Algorithm 1 runs again from the J^+ in use, and the path
-// finishes with the new J^+; the same path without the change never fires (the fake hand has no
-// noise: a right J^+ predicts every step exactly).
-TEST(Follow, TheTriggerReidentifiesWhenTheGraspChangesAndOnlyThen) {
+// The square with the shipped step limit, every step given to the trigger, a short window.
+FollowSettings trigger_settings_for_tests(double threshold) {
   FollowSettings s = follow_settings_for_tests();
   s.follower.max_actuator_step = 0.02;
   s.follower.max_steps_per_waypoint = 20;
   s.follower.tolerance = 0.1e-3;
   s.online_min_move = 1e-6;
   s.trigger.window = 4;
-  s.trigger.threshold = 0.3;
+  s.trigger.threshold = threshold;
+  return s;
+}
+
+// Issue 19: the same change with J^+ fixed and the trigger on: its window of prediction errors
+// fills with the new steps, it fires, Algorithm 1 runs again from the J^+ in use, and the path
+// finishes with the new J^+; the same path without the change never fires (the fake hand has no
+// noise: a right J^+ predicts every step exactly).
+TEST(Follow, TheTriggerReidentifiesWhenTheGraspChangesAndOnlyThen) {
+  const FollowSettings s = trigger_settings_for_tests(0.3);
   for (const bool change : {false, true}) {
     Rig rig;
     GraspChange grasp(rig.hand, change ? 5 : 1 << 30);
@@ -413,13 +419,7 @@ struct TagLostWhileExploring : Observer {
 };
 
 TEST(Follow, AReidentificationThatLosesTheTagResumesThePathWithTheJinvItHad) {
-  FollowSettings s = follow_settings_for_tests();
-  s.follower.max_actuator_step = 0.02;
-  s.follower.max_steps_per_waypoint = 20;
-  s.follower.tolerance = 0.1e-3;
-  s.online_min_move = 1e-6;
-  s.trigger.window = 4;
-  s.trigger.threshold = 0.05;
+  const FollowSettings s = trigger_settings_for_tests(0.05);
   Rig rig;
   GraspChange grasp(rig.hand, 5, 1.5);
   TagLostWhileExploring lose;
