@@ -420,7 +420,11 @@ class ExperimentObserver : public Observer {
     if (image) last_image_ = t;
     publish_(s, image);
   }
-  void on_identified(const Identification& id) override { jinv = id.jinv; }
+  // Identification's J^+, as metrics.json's identification block (re-identifications along the
+  // path are in its reidentifications).
+  void on_identified(const Identification& id) override {
+    if (id.reidentification == 0) jinv = id.jinv;
+  }
   Eigen::MatrixXd jinv;
 
  private:
