@@ -21,16 +21,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     while (auto packet = parser.next()) {
       ++packets;
       // A status (2.0) or any frame (1.0: the error byte sits in `instruction`) re-encodes to a
-      // frame that was on the wire. (Not a 2.0 frame whose stuffed region, the error byte and the
-      // parameters of a status, holds FF FF FD: the parser takes one that arrived without the
-      // stuffing byte too, and re-encoding would add it. The error byte counts: FF, then
-      // parameters FF FD, was a finding of this target's own, 2026-12-17.)
+      // frame that was on the wire. (Not a 2.0 frame whose stuffed region holds FF FF FD: the
+      // parser takes one that arrived without the stuffing byte too, and re-encoding would add
+      // it. That region is everything between LEN and the CRC: the instruction, a status's error
+      // byte, the parameters. Two findings of this target's own were this check leaving out a
+      // byte of it: the error byte (FF, then parameters FF FD, 2026-12-17) and the instruction
+      // of a frame that is not a status (instruction FF, then parameters FF FD, 2026-12-19).)
       const Bytes marker = {0xFF, 0xFF, 0xFD};
-      Bytes stuffed = {packet->error};
+      const bool status = p == Protocol::k2 && packet->instruction == inst::kStatus;
+      Bytes stuffed = {packet->instruction};
+      if (status) stuffed.push_back(packet->error);
       stuffed.insert(stuffed.end(), packet->params.begin(), packet->params.end());
       if (p == Protocol::k2 && std::search(stuffed.begin(), stuffed.end(), marker.begin(), marker.end()) != stuffed.end())
         continue;
-      const Bytes frame = p == Protocol::k2 && packet->instruction == inst::kStatus
+      const Bytes frame = status
                               ? encode_status(p, packet->id, packet->error, packet->params)
                               : encode(p, packet->id, packet->instruction, packet->params);
       if (std::search(stream, stream + n, frame.begin(), frame.end()) == stream + n) std::abort();
