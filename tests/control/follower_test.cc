@@ -7,6 +7,8 @@
 #include <cmath>
 
 #include "ijpf/control/follower.h"
+#include "ijpf/control/metrics.h"
+#include "ijpf/control/path.h"
 
 namespace ijpf::control {
 namespace {
@@ -100,6 +102,62 @@ TEST(Follower, GivesUpAWaypointAfterItsStepsAndSaysSo) {
   ASSERT_EQ(f.results().size(), 1u);
   EXPECT_FALSE(f.results()[0].reached);
   EXPECT_EQ(f.waypoints_reached(), 0);
+}
+
+// Section IV-D's waypoint error at segment ends has a floor that Algorithm 2's tolerance sets and
+// no J^+ removes (issue 19, acceptance 1 asks for 0.30 mm on the ICRA rows at the paper's 1 mm
+// tolerance and 0.5 mm spacing). With the exact inverse on a noise-free plant, each step lands on
+// its goal; line 2 then passes over every further waypoint within the tolerance of where the POM
+// stands, each recorded at its distance from there, and aims at the first one farther away. That
+// walk is done here by geometry alone, apart from the follower, and the follower must record
+// exactly its distances. The letters are the scenario files' (10 mm tall), started on their
+// first waypoint (a run starts at the shape's centre, which can only add error at the first).
+// At 0.5 mm spacing a waypoint two spacings ahead on a straight stroke is exactly 1 mm away, on
+// the tolerance itself: round-off (or, on a hand, noise) decides whether it is passed over (at
+// 1 mm) or aimed at (then 0). Both sides are walked, with the tolerance 1 um either side of 1 mm.
+TEST(Follower, TheSegmentEndErrorAtThePapersToleranceHasAFloorNoJinvRemoves) {
+  const double spacing = 0.5e-3;
+  double floor_mm[2] = {0, 0};
+  for (int side = 0; side < 2; ++side) {
+    const double tolerance = side == 0 ? 0.999e-3 : 1.001e-3;
+    double sum = 0;
+    int count = 0;
+    for (const char* letter : {"I", "C", "R", "A"}) {
+      std::vector<int> defining;
+      Path wp = resample(relative_to_start(text_path(letter, 0.010)), spacing, &defining);
+      Plant plant;
+      for (auto& w : wp) w += plant.pom();
+      // The walk by geometry: where the POM stands, and each waypoint's distance when passed.
+      std::vector<double> expected(wp.size());
+      Eigen::Vector3d at = plant.pom();
+      for (std::size_t i = 0; i < wp.size(); ++i) {
+        if ((wp[i] - at).norm() > tolerance) at = wp[i];  // the step that aims at it lands on it
+        expected[i] = (wp[i] - at).norm();
+      }
+      FollowerSettings s;
+      s.tolerance = tolerance;
+      s.max_actuator_step = 1.0;  // no clamp: every goal is in one step's reach
+      PathFollower f(kJ.inverse(), wp, s);
+      for (int k = 0; !f.done() && k < 10000; ++k) plant.u += f.step(plant.pom()).du;
+      ASSERT_TRUE(f.done()) << letter;
+      ASSERT_EQ(f.results().size(), wp.size()) << letter;
+      EXPECT_EQ(f.waypoints_reached(), static_cast<int>(wp.size())) << letter;
+      for (std::size_t i = 0; i < wp.size(); ++i)
+        EXPECT_NEAR((f.results()[i].pom - f.results()[i].goal).norm(), expected[i], 1e-12) << letter << " waypoint " << i;
+      const Summary at_ends = PathMetrics::waypoint_error(f.results(), defining);
+      sum += at_ends.mean * at_ends.count;
+      count += at_ends.count;
+    }
+    EXPECT_EQ(count, 28);  // the segment ends of I, C, R and A
+    floor_mm[side] = 1e3 * sum / count;
+  }
+  RecordProperty("icra_segment_end_floor_mm_aimed", std::to_string(floor_mm[0]));
+  RecordProperty("icra_segment_end_floor_mm_passed", std::to_string(floor_mm[1]));
+  // 0.287 mm with the 1 mm waypoints aimed at, 0.357 with them passed over: the 0.30 asked is the
+  // floor itself, for a perfect J^+ without noise. (The paper's 0.453 mm on the hand is over it.)
+  EXPECT_GT(floor_mm[0], 0.25);
+  EXPECT_GT(floor_mm[1], 0.30);
+  EXPECT_LT(floor_mm[1], 0.453);
 }
 
 TEST(Follower, BadInputIsAnError) {
