@@ -32,7 +32,20 @@ PathFollower::PathFollower(const Eigen::MatrixXd& jinv, Path waypoints, const Fo
   if (s.max_lost_steps < 0) throw std::invalid_argument("follower: max_lost_steps must be >= 0");
   if (!(s.grip_floor >= 0) || !std::isfinite(s.grip_floor)) throw std::invalid_argument("follower: grip_floor must be >= 0");
   if (!(s.grip_gain > 0) || !std::isfinite(s.grip_gain)) throw std::invalid_argument("follower: grip_gain must be > 0");
+  if (!(s.settle_tolerance >= 0) || s.settle_tolerance > s.tolerance)
+    throw std::invalid_argument("follower: settle_tolerance must be between 0 (off) and the tolerance");
   jinv_position_ = jinv.leftCols(3);
+  settle_.assign(waypoints_.size(), 0);
+}
+
+void PathFollower::settle_at(const std::vector<int>& indices) {
+  if (!(s_.settle_tolerance > 0)) throw std::invalid_argument("follower: settle_at needs a settle_tolerance > 0");
+  for (int i : indices) {
+    if (i < 0 || i >= static_cast<int>(waypoints_.size()))
+      throw std::invalid_argument("follower: settle point " + std::to_string(i) + " is not a waypoint (0 to " +
+                                  std::to_string(waypoints_.size() - 1) + ")");
+    settle_[static_cast<std::size_t>(i)] = 1;
+  }
 }
 
 bool PathFollower::set_jinv(const Eigen::MatrixXd& jinv) {
@@ -90,11 +103,11 @@ FollowStep PathFollower::step(const std::optional<Eigen::Vector3d>& pom, const E
   // Line 2 of Algorithm 2: within the tolerance, on to the next waypoint (possibly several in one
   // step when they are closer together than the tolerance).
   while (index_ < static_cast<int>(waypoints_.size()) &&
-         (distance(waypoints_[index_]) <= s_.tolerance || steps_ >= s_.max_steps_per_waypoint)) {
+         (distance(waypoints_[index_]) <= tolerance_at(index_) || steps_ >= s_.max_steps_per_waypoint)) {
     WaypointResult r;
     r.index = index_;
-    r.reached = distance(waypoints_[index_]) <= s_.tolerance;
-    r.xy_only = r.reached && (waypoints_[index_] - *pom).norm() > s_.tolerance;
+    r.reached = distance(waypoints_[index_]) <= tolerance_at(index_);
+    r.xy_only = r.reached && (waypoints_[index_] - *pom).norm() > tolerance_at(index_);
     r.steps = steps_;
     r.goal = waypoints_[index_];
     r.pom = *pom;

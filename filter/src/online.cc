@@ -165,4 +165,35 @@ bool PredictionTrigger::observe(const Eigen::MatrixXd& jinv, const Eigen::Vector
   return true;
 }
 
+StepWindow::StepWindow(int actuators, int pose_dims, int window) {
+  if (actuators < 1 || pose_dims < 1 || window < 1)
+    throw std::invalid_argument("step window: actuators, pose dims and window must each be at least 1; got " +
+                                std::to_string(actuators) + ", " + std::to_string(pose_dims) + ", " + std::to_string(window));
+  u_ = Eigen::MatrixXd::Zero(actuators, window);
+  chi_ = Eigen::MatrixXd::Zero(pose_dims, window);
+}
+
+bool StepWindow::push(const Eigen::VectorXd& u, const Eigen::VectorXd& chi) {
+  if (u.size() != u_.rows() || chi.size() != chi_.rows() || !u.allFinite() || !chi.allFinite()) return false;
+  u_.col(next_) = u;
+  chi_.col(next_) = chi;
+  next_ = (next_ + 1) % static_cast<int>(u_.cols());
+  count_ = std::min<int>(count_ + 1, static_cast<int>(u_.cols()));
+  return true;
+}
+
+double StepWindow::relative_error(const Eigen::MatrixXd& jinv) const {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (jinv.rows() != u_.rows() || jinv.cols() != chi_.rows() || !jinv.allFinite()) return nan;
+  double r2 = 0, m2 = 0;
+  for (int k = 0; k < count_; ++k) {
+    for (int a = 0; a < u_.rows(); ++a) {
+      const double r = jinv.row(a).dot(chi_.col(k)) - u_(a, k);
+      r2 += r * r;
+    }
+    m2 += u_.col(k).squaredNorm();
+  }
+  return m2 > 0 ? std::sqrt(r2 / m2) : nan;
+}
+
 }  // namespace ijpf::filter

@@ -88,6 +88,7 @@ IdentifySettings identify_settings(const Scenario& sc) {
 FollowSettings follow_settings(const Scenario& sc) {
   FollowSettings s;
   s.follower.tolerance = sc.tolerance_mm * 1e-3;
+  s.follower.settle_tolerance = sc.settle_mm * 1e-3;
   s.follower.max_steps_per_waypoint = sc.max_steps_per_waypoint;
   s.follower.max_actuator_step = sc.max_step_rad;
   s.follower.grip_floor = sc.grip_floor_nm;
@@ -291,6 +292,7 @@ RunReport run_experiment(const Scenario& scenario, const RunOptions& o) {
   reid.prior_std = prior.std;
   reid.rng = &rng;
   reid.max = sc.reid_max;
+  reid.only_if_better = sc.reid_adopt == "better";
   const FollowResult fr =
       follow(loop, id.jinv, shape, id.home, follow_settings(sc), online.get(), sc.reidentify ? &reid : nullptr);
   hand.deactivate();

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include "ijpf/hal/profile.h"
@@ -160,6 +162,9 @@ FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& sh
       throw std::invalid_argument("follow: re-identification needs the prior's std, actuators x 3, every entry > 0");
   }
   filter::PredictionTrigger trigger(s.trigger);  // throws on bad settings, before anything moves
+  // The trigger's steps, kept whole to judge a re-identified J^+ by.
+  std::optional<filter::StepWindow> recent;
+  if (reid) recent.emplace(static_cast<int>(jinv.rows()), 3, s.trigger.window);
   if (online) {
     out.online = online->name();
     if (online->actuators() != jinv.rows() || online->pose_dims() != 3)
@@ -204,6 +209,11 @@ FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& sh
   plan.followed = approach;
   plan.followed.insert(plan.followed.end(), plan.waypoints.begin(), plan.waypoints.end());
   control::PathFollower follower(jinv, plan.followed, s.follower);
+  if (s.follower.settle_tolerance > 0) {  // the shape's segment ends, not the approach's points
+    std::vector<int> ends;
+    for (int i : plan.defining) ends.push_back(i + plan.approach);
+    follower.settle_at(ends);
+  }
   loop.notify([&](Observer& ob) { ob.on_path_start(plan); });
 
   auto shape_results = [&] {
@@ -241,15 +251,23 @@ FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& sh
     const Identification rid = identify(loop, est, *reid->rng, is, k);
     r.moves = rid.iterations;
     r.tag_lost = rid.outcome.status == StageStatus::kTagLost;
-    r.converged = rid.outcome.ok() && rid.converged;
-    if (r.converged && follower.set_jinv(rid.jinv)) {
+    r.converged = rid.outcome.ok() && rid.converged && rid.jinv.allFinite();
+    r.error_in_use = recent->relative_error(in_use);
+    r.error_new = r.converged ? recent->relative_error(rid.jinv) : std::numeric_limits<double>::quiet_NaN();
+    if (r.converged) {
       r.jinv_change = (rid.jinv - in_use).norm() / in_use.norm();
+      // Exploration (small moves both ways around one point) and the path (steps one way along a
+      // stroke) can see the grasp differently: the path's own steps judge.
+      r.adopted = !reid->only_if_better || r.error_new < r.error_in_use;
+    }
+    if (r.adopted && follower.set_jinv(rid.jinv)) {
       in_use = rid.jinv;
       if (online) online->restart(belief_from(rid.jinv, rid.spread));
     } else {
-      r.converged = false;
+      r.adopted = false;
     }
     out.reidentifications.push_back(r);
+    loop.notify([&](Observer& ob) { ob.on_reidentified(r); });
     if (!rid.outcome.ok() && !r.tag_lost) {  // a hand error or a stop request
       Outcome o = rid.outcome;
       o.message = "re-identification " + std::to_string(k) + ": " + o.message;
@@ -327,6 +345,7 @@ FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& sh
     du = after.reading.positions - u_before;
     // Predicted with the J^+ that chose the step (a J^+ of position and rotation is not measured).
     const bool fired = in_use.cols() == 3 && trigger.observe(in_use, du, chi);
+    if (recent) recent->push(du, chi);
     if (online) {
       const filter::StepReport rep = online->update(du, chi);
       if (rep.status == filter::Status::kOk && follower.set_jinv(online->estimate())) {

@@ -87,6 +87,15 @@ void ProgressPrinter::on_explore(const ExploreRecord& r) {
       std::to_string(r.report.prediction_error) + (r.report.converged ? " (converged)" : ""));
 }
 
+void ProgressPrinter::on_reidentified(const Reidentified& r) {
+  if (!r.converged) return;  // on_identified said so
+  std::ostringstream m;
+  m.precision(3);
+  m << "  on the window's steps the new J^+ predicts with error " << r.error_new << ", the one in use " << r.error_in_use
+    << (r.adopted ? "; the path goes on with the new J^+" : "; the path goes on with the J^+ it had");
+  say(m.str());
+}
+
 void ProgressPrinter::on_identified(const Identification& id) {
   if (id.reidentification > 0 && id.outcome.status == StageStatus::kTagLost) {
     say(id.outcome.message + "; the path goes on with the J^+ it had");
@@ -95,7 +104,7 @@ void ProgressPrinter::on_identified(const Identification& id) {
   if (!id.outcome.ok()) return;  // the run says why it stopped
   if (id.reidentification > 0) {
     say("re-identification " + std::to_string(id.reidentification) + ": " + std::to_string(id.iterations) + " moves, " +
-        (id.converged ? "converged; the path goes on with the new J^+" : "not converged; the path goes on with the J^+ it had"));
+        (id.converged ? "converged" : "not converged; the path goes on with the J^+ it had"));
     return;
   }
   std::ostringstream m;
@@ -301,6 +310,7 @@ void MetricsRecorder::on_path_end(const FollowResult& r) {
     for (const Reidentified& e : r.reidentifications)
       events.push_back({{"step", e.step}, {"waypoint", e.waypoint}, {"prediction_error", r3(e.prediction_error)},
                         {"moves", e.moves}, {"converged", e.converged}, {"tag_lost", e.tag_lost},
+                        {"error_in_use", r3(e.error_in_use)}, {"error_new", r3(e.error_new)}, {"adopted", e.adopted},
                         {"jinv_change", r3(e.jinv_change)}});
     j["reidentifications"] = {{"count", static_cast<int>(r.reidentifications.size())}, {"events", events}};
   }

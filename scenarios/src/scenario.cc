@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <sstream>
 
 #include "ijpf/filter/io.h"
 #include "yaml_reader.h"
@@ -79,11 +80,13 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
              {"reid_threshold", [&](auto& m, auto& q) { s.reid_threshold = r.number(m, q, 0.01, 10); }},
              {"reid_window", [&](auto& m, auto& q) { s.reid_window = r.integer(m, q, 1, 1000); }},
              {"reid_max", [&](auto& m, auto& q) { s.reid_max = r.integer(m, q, 0, 100); }},
+             {"reid_adopt", [&](auto& m, auto& q) { s.reid_adopt = r.one_of(m, q, {"better", "always"}); }},
          });
        }},
       {"control", [&](auto& n, auto& k) {
          section(r, n, k, {
              {"tolerance_mm", [&](auto& m, auto& q) { s.tolerance_mm = r.number(m, q, 0.01, 20); }},
+             {"settle_mm", [&](auto& m, auto& q) { s.settle_mm = r.number(m, q, 0, 20); }},
              {"max_steps_per_waypoint", [&](auto& m, auto& q) { s.max_steps_per_waypoint = r.integer(m, q, 1, 10000); }},
              {"max_step_rad", [&](auto& m, auto& q) { s.max_step_rad = r.number(m, q, 0.0005, 0.5); }},
              {"spacing_mm", [&](auto& m, auto& q) { s.spacing_mm = r.number(m, q, 0.05, 50); }},
@@ -144,6 +147,15 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   if (s.text.size() > 100) r.fail("path.text", "at most 100 characters; got " + std::to_string(s.text.size()));
   if (s.path_kind == "csv" && s.csv.empty()) r.fail("path.file", "missing for a csv path");
   if (s.path_kind == "heart" && s.width_mm == 0) s.width_mm = s.height_mm;
+  auto mm = [](double v) {
+    std::ostringstream o;
+    o << v;
+    return o.str();
+  };
+  if (s.settle_mm > s.tolerance_mm)
+    r.fail("control.settle_mm", "the tolerance at the segment ends must not be wider than control.tolerance_mm (" +
+                                    mm(s.tolerance_mm) + "); got " + mm(s.settle_mm));
+  if (s.settle_mm > 0 && s.settle_mm < 0.01) r.fail("control.settle_mm", "0 (off) or at least 0.01; got " + mm(s.settle_mm));
   return s;
 }
 

@@ -160,6 +160,52 @@ TEST(Follower, TheSegmentEndErrorAtThePapersToleranceHasAFloorNoJinvRemoves) {
   EXPECT_LT(floor_mm[1], 0.453);
 }
 
+// settle_tolerance, an addition to Algorithm 2: at the waypoints given to settle_at the follower
+// does not pass over but steers until within it. With J^+ = 0.6 J^-1 (each step leaves 40% of
+// the way) on the ICRA letters at the paper's settings, every segment end is then reached within
+// 0.1 mm and every other waypoint within 1 mm, while without it the segment ends are cut by more.
+TEST(Follower, SettlingAtTheSegmentEndsDrawsTheCornersToItsTolerance) {
+  for (const char* letter : {"I", "C", "R", "A"}) {
+    std::vector<int> defining;
+    Path wp = resample(relative_to_start(text_path(letter, 0.010)), 0.5e-3, &defining);
+    double mean_at_ends[2] = {0, 0};
+    for (int settle = 0; settle < 2; ++settle) {
+      Plant plant;
+      Path shifted = wp;
+      for (auto& w : shifted) w += plant.pom();
+      FollowerSettings s;
+      s.tolerance = 1e-3;
+      s.max_actuator_step = 1.0;
+      if (settle) s.settle_tolerance = 0.1e-3;
+      PathFollower f(0.6 * kJ.inverse(), shifted, s);
+      if (settle) f.settle_at(defining);
+      for (int k = 0; !f.done() && k < 10000; ++k) plant.u += f.step(plant.pom()).du;
+      ASSERT_EQ(f.waypoints_reached(), static_cast<int>(wp.size())) << letter;
+      std::vector<char> is_end(wp.size(), 0);
+      for (int i : defining) is_end[i] = 1;
+      for (const WaypointResult& r : f.results()) {
+        const double e = (r.pom - r.goal).norm();
+        EXPECT_LE(e, settle && is_end[r.index] ? 0.1e-3 : 1e-3) << letter << " waypoint " << r.index;
+        EXPECT_DOUBLE_EQ(f.tolerance_at(r.index), settle && is_end[r.index] ? 0.1e-3 : 1e-3);
+      }
+      mean_at_ends[settle] = PathMetrics::waypoint_error(f.results(), defining).mean;
+    }
+    EXPECT_GT(mean_at_ends[0], 0.1e-3) << letter;  // cut corners without it
+    EXPECT_LT(mean_at_ends[1], mean_at_ends[0]) << letter;
+  }
+  // Refused: a settle tolerance over the tolerance; settle points without one, or out of range.
+  FollowerSettings wide;
+  wide.settle_tolerance = 2e-3;
+  EXPECT_THROW(PathFollower(kJ.inverse(), {Eigen::Vector3d::Zero()}, wide), std::invalid_argument);
+  PathFollower off(kJ.inverse(), {Eigen::Vector3d::Zero()}, {});
+  EXPECT_THROW(off.settle_at({0}), std::invalid_argument);
+  FollowerSettings tight;
+  tight.settle_tolerance = 0.1e-3;
+  PathFollower f(kJ.inverse(), {Eigen::Vector3d::Zero(), Eigen::Vector3d(1e-3, 0, 0)}, tight);
+  EXPECT_THROW(f.settle_at({2}), std::invalid_argument);
+  EXPECT_THROW(f.settle_at({-1}), std::invalid_argument);
+}
+
 TEST(Follower, BadInputIsAnError) {
   EXPECT_THROW(PathFollower(Eigen::MatrixXd::Zero(3, 4), {Eigen::Vector3d::Zero()}, {}), std::invalid_argument);
   Eigen::Matrix3d nan = kJ.inverse();

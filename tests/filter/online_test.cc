@@ -276,6 +276,44 @@ TEST(PredictionTrigger, IsTheRelativeErrorOverItsWindowAndRefusesBadInput) {
 #endif
 }
 
+// The window that judges a re-identified J^+: the trigger's measure over the last `window` steps
+// pushed, whatever J^+ is asked about, and it keeps them when the trigger clears.
+TEST(StepWindow, IsTheTriggersMeasureOverItsLastStepsForAnyJinv) {
+  StepWindow w(3, 3, 2);
+  const Eigen::Matrix3d one = Eigen::Matrix3d::Identity();
+  EXPECT_TRUE(std::isnan(w.relative_error(one)));  // nothing held
+  EXPECT_TRUE(w.push(Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(1, 0, 0)));
+  EXPECT_TRUE(w.push(Eigen::Vector3d(0, 2, 0), Eigen::Vector3d(0, 1, 0)));
+  EXPECT_NEAR(w.relative_error(one), std::sqrt(1.0 / 5.0), 1e-12);  // as the trigger's test above
+  // J^+ = diag(1, 2, 1) predicts both exactly; J^+ = 0 predicts no move: error 1.
+  EXPECT_NEAR(w.relative_error(Eigen::Vector3d(1, 2, 1).asDiagonal().toDenseMatrix()), 0.0, 1e-12);
+  EXPECT_NEAR(w.relative_error(Eigen::Matrix3d::Zero()), 1.0, 1e-12);
+  // Bad steps are left out; a third step pushes the first out.
+  EXPECT_FALSE(w.push(Eigen::Vector3d(NAN, 0, 0), Eigen::Vector3d(1, 0, 0)));
+  EXPECT_FALSE(w.push(Eigen::Vector2d(1, 0), Eigen::Vector3d(1, 0, 0)));
+  EXPECT_EQ(w.size(), 2);
+  EXPECT_TRUE(w.push(Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0, 0, 0)));
+  EXPECT_NEAR(w.relative_error(one), std::sqrt(2.0 / 5.0), 1e-12);
+  // A J^+ of the wrong shape or not finite is not judged.
+  EXPECT_TRUE(std::isnan(w.relative_error(Eigen::MatrixXd::Identity(3, 2))));
+  Eigen::Matrix3d nan = one;
+  nan(0, 0) = NAN;
+  EXPECT_TRUE(std::isnan(w.relative_error(nan)));
+  EXPECT_THROW(StepWindow(0, 3, 2), std::invalid_argument);
+  EXPECT_THROW(StepWindow(3, 3, 0), std::invalid_argument);
+#if !defined(__SANITIZE_ADDRESS__)
+  const Eigen::MatrixXd j = one;
+  const Eigen::VectorXd u = Eigen::Vector3d(1, 0, 0), chi = Eigen::Vector3d(1, 0, 0);
+  allocations = 0;
+  counting = true;
+  double sum = 0;
+  for (int k = 0; k < 100; ++k) w.push(u, chi), sum += w.relative_error(j);
+  counting = false;
+  EXPECT_EQ(allocations.load(), 0);
+  EXPECT_GT(sum, 0);
+#endif
+}
+
 // Re-identification hands an online estimator what it found: its estimate and spread become the
 // belief's, and the convergence test starts again; the particle filter cannot and says so.
 TEST(OnlineEstimators, RestartFromABeliefAndTheParticleFilterCannot) {

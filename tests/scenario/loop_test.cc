@@ -398,6 +398,9 @@ TEST(Follow, TheTriggerReidentifiesWhenTheGraspChangesAndOnlyThen) {
     EXPECT_GE(e.moves, 3);
     // The x row of J tripled: J^+'s x column shrinks to a third, a change of about 0.5 of J^+.
     EXPECT_GT(e.jinv_change, 0.2);
+    // It predicts the window's steps better than the J^+ in use, so it steers.
+    EXPECT_LT(e.error_new, e.error_in_use);
+    EXPECT_TRUE(e.adopted);
     // Its moves were told as re-identification 1, with no moves held out, and it was announced.
     EXPECT_EQ(log.identified, 1);
     ASSERT_GE(static_cast<int>(log.moves.size()), e.moves);
@@ -441,7 +444,72 @@ TEST(Follow, AReidentificationThatLosesTheTagResumesThePathWithTheJinvItHad) {
   for (const Reidentified& e : r.reidentifications) {
     EXPECT_TRUE(e.tag_lost);
     EXPECT_FALSE(e.converged);
+    EXPECT_FALSE(e.adopted);
+    EXPECT_TRUE(std::isnan(e.error_new));
     EXPECT_EQ(e.jinv_change, 0.0);
+  }
+}
+
+// Exploration and the path's steps can see different Jacobians (on the twin, perhaps the pads'
+// friction making the grasp's response depend on the direction of motion). Here the path's x row
+// grows by half at step 5, which fires the trigger, while exploration sees that row at a tenth of
+// the path's: the re-identified J^+ moves towards exploration's and predicts the window's steps
+// worse than the J^+ in use, so it is not adopted and the path goes on with the J^+ in use (the
+// trigger fires again; that re-identification does not converge). With only_if_better off the
+// same J^+ is adopted.
+struct ExplorationSeesAnotherJacobian : Observer {
+  FakeHand& hand;
+  Eigen::Matrix3d path_J, explore_J;
+  bool exploring = false;
+  explicit ExplorationSeesAnotherJacobian(FakeHand& h) : hand(h) {}
+  void on_explore(const ExploreRecord& r) override {
+    if (r.reidentification == 0 || exploring) return;
+    exploring = true;
+    path_J = hand.J;
+    explore_J = hand.J;
+    explore_J.row(0) /= 10;  // the path's x row, seen at a tenth
+    hand.chi0 = hand.pom();
+    hand.u0 = hand.u;
+    hand.J = explore_J;
+  }
+  void on_step(const StepRecord&) override {
+    if (!exploring) return;
+    exploring = false;
+    hand.chi0 = hand.pom();
+    hand.u0 = hand.u;
+    hand.J = path_J;
+  }
+};
+
+TEST(Follow, AReidentifiedJinvThatPredictsThePathWorseIsNotAdopted) {
+  const FollowSettings s = trigger_settings_for_tests(0.05);
+  for (const bool only_if_better : {true, false}) {
+    Rig rig;
+    GraspChange grasp(rig.hand, 5, 1.5);  // a fixed J^+ overshoots x by 50% a step: it still converges
+    ExplorationSeesAnotherJacobian other(rig.hand);
+    rig.loop.add_observer(&grasp);
+    rig.loop.add_observer(&other);
+    const Eigen::Matrix3d jinv = rig.hand.J.inverse();
+    Reidentify reid;
+    reid.prior_std = Eigen::MatrixXd::Constant(3, 3, 3 * jinv.cwiseAbs().maxCoeff());
+    reid.rng = &rig.rng;
+    reid.max = 2;
+    reid.only_if_better = only_if_better;
+    const FollowResult r = follow(rig.loop, jinv, square(), rig.hand.u0, s, nullptr, &reid);
+    ASSERT_FALSE(r.reidentifications.empty());
+    const Reidentified& e = r.reidentifications[0];
+    EXPECT_TRUE(e.converged);
+    EXPECT_GT(e.error_new, e.error_in_use);
+    EXPECT_EQ(e.adopted, !only_if_better);
+    int reached = 0;
+    for (const auto& w : r.results) reached += w.reached;
+    if (only_if_better) {
+      EXPECT_TRUE(r.outcome.ok()) << r.outcome.message;
+      EXPECT_EQ(reached, static_cast<int>(square().waypoints.size()));
+      EXPECT_EQ(r.reidentifications.size(), 2u);  // the J^+ in use still mispredicts: it fires again
+      for (const Reidentified& f : r.reidentifications) EXPECT_FALSE(f.adopted);
+      EXPECT_NEAR(r.reidentifications[1].error_in_use, r.reidentifications[1].prediction_error, 1e-12);  // the same steps
+    }
   }
 }
 

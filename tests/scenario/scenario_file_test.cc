@@ -69,6 +69,12 @@ TEST(ScenarioFile, BadInputNamesTheFileAndTheKey) {
   expect_error("name: t\nobject: o.urdf\npath: {kind: text}\n", "path.text: missing");
   expect_error("name: [t\n", "not valid YAML");
   expect_error(kGood, "filter.particles: expected a whole number", {"filter.particles=1500.5"});
+  // The segment ends' tolerance cannot be wider than the tolerance, and a re-identification's
+  // adoption is one of two rules.
+  expect_error(std::string(kGood) + "control: {tolerance_mm: 0.15, settle_mm: 0.3}\n",
+               "control.settle_mm: the tolerance at the segment ends must not be wider than control.tolerance_mm (0.15); got 0.3");
+  expect_error(std::string(kGood) + "control: {settle_mm: 0.001}\n", "control.settle_mm: 0 (off) or at least 0.01");
+  expect_error(std::string(kGood) + "filter: {reid_adopt: sometimes}\n", "filter.reid_adopt: expected one of");
 }
 
 // Issue 19's drift scenarios: three objects, three kinds of grasp change, and bad events named.

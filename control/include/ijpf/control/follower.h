@@ -32,6 +32,10 @@ struct FollowerSettings {
   // floor, the slackest is the one held.
   double grip_floor = 0.0;
   double grip_gain = 0.05;
+  // An addition to Algorithm 2 (off at 0): at the waypoints given to settle_at() (a shape's
+  // defining points, its segment ends) the tolerance is this instead, so corners are drawn to it
+  // rather than cut by up to `tolerance` (m; at most `tolerance`).
+  double settle_tolerance = 0.0;
 };
 
 enum class FollowStatus {
@@ -83,6 +87,12 @@ class PathFollower {
   // A new J^+ from here on (an estimator that goes on learning, issue 19): same rows, 3 or 6
   // columns, finite; false (and the old one kept) otherwise.
   bool set_jinv(const Eigen::MatrixXd& jinv);
+  // The waypoints (indices) held to settle_tolerance; throws std::invalid_argument for an index
+  // out of range, or when settle_tolerance is 0.
+  void settle_at(const std::vector<int>& indices);
+  double tolerance_at(int index) const {
+    return settle_[static_cast<std::size_t>(index)] ? s_.settle_tolerance : s_.tolerance;
+  }
 
  private:
   Eigen::MatrixXd jinv_position_;
@@ -91,6 +101,7 @@ class PathFollower {
   int index_ = 0, steps_ = 0, lost_ = 0;
   bool stopped_ = false;
   std::vector<WaypointResult> results_;
+  std::vector<char> settle_;  // per waypoint
 };
 
 }  // namespace ijpf::control

@@ -120,4 +120,23 @@ class PredictionTrigger {
   double fired_ = std::numeric_limits<double>::quiet_NaN();
 };
 
+// The last `window` control steps (u, chi) given to it, to ask how well a J^+ predicts them with
+// the trigger's measure: a re-identified J^+ is kept only if it predicts the path's recent steps
+// better than the J^+ in use (issue 19). Allocation-free after construction.
+class StepWindow {
+ public:
+  // Throws std::invalid_argument for sizes under 1.
+  StepWindow(int actuators, int pose_dims, int window);
+  // False (the step left out) for a size that does not match or a value that is not finite.
+  bool push(const Eigen::VectorXd& u, const Eigen::VectorXd& chi);
+  int size() const { return count_; }
+  // sqrt(sum ||J^+ chi - u||^2 / sum ||u||^2) over the steps held: NaN when none is held, no
+  // actuator moved, or jinv is not actuators x pose_dims and finite.
+  double relative_error(const Eigen::MatrixXd& jinv) const;
+
+ private:
+  Eigen::MatrixXd u_, chi_;  // one column a step
+  int next_ = 0, count_ = 0;
+};
+
 }  // namespace ijpf::filter

@@ -108,7 +108,11 @@ struct Reidentified {
   int moves = 0;                // exploratory moves given to the estimator
   bool converged = false;       // false: the J^+ in use was kept
   bool tag_lost = false;        // it gave up with the tag lost on too many moves (the J^+ in use was kept)
-  double jinv_change = 0;       // ||J^+ after - J^+ before|| / ||J^+ before|| (0 when kept)
+  // The trigger's measure over the window's steps (the last `window` before it fired) for the J^+
+  // in use and for the re-identified one (NaN when it did not converge).
+  double error_in_use = 0, error_new = 0;
+  bool adopted = false;         // the re-identified J^+ steers from here on
+  double jinv_change = 0;       // ||J^+ new - J^+ in use|| / ||J^+ in use|| (0 when not converged)
 };
 
 struct FollowResult {
@@ -133,6 +137,7 @@ class Observer {
   virtual void on_sample(const Sample&) {}               // every sample the loop takes
   virtual void on_explore(const ExploreRecord&) {}       // each exploratory move
   virtual void on_identified(const Identification&) {}  // also after each re-identification (see its field)
+  virtual void on_reidentified(const Reidentified&) {}  // its outcome, after on_identified
   virtual void on_path_start(const PathPlan&) {}
   virtual void on_step(const StepRecord&) {}             // each control step, before it is applied
   virtual void on_path_end(const FollowResult&) {}
@@ -215,6 +220,9 @@ struct Reidentify {
   filter::Rng* rng = nullptr;          // the exploration's draws
   int max = 3;                         // per path; the trigger only measures after that
   int max_lost_moves = 5;              // replaces identify.max_lost_moves
+  // Adopt a converged re-identification only if it predicts the window's steps better than the
+  // J^+ in use (the trigger's measure); false: adopt every converged one.
+  bool only_if_better = true;
 };
 
 // A shape to draw: its waypoints relative to the POM's start (m, resampled) and the indices of

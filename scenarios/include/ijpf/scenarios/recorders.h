@@ -30,6 +30,7 @@ class ProgressPrinter : public Observer {
   explicit ProgressPrinter(std::FILE* out, double period_s = 5.0) : out_(out), period_s_(period_s) {}
   void on_explore(const ExploreRecord& r) override;
   void on_identified(const Identification& id) override;
+  void on_reidentified(const Reidentified& r) override;
   void on_path_start(const PathPlan& plan) override;
   void on_step(const StepRecord& r) override;
   void on_path_end(const FollowResult& r) override;

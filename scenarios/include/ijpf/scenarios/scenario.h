@@ -66,9 +66,15 @@ struct Scenario {
   double reid_threshold = 1.0;
   int reid_window = 36;
   int reid_max = 3;
+  // better: a converged re-identification steers only if it predicts the trigger window's steps
+  // better than the J^+ in use; always: every converged one steers.
+  std::string reid_adopt = "better";
 
   // control
   double tolerance_mm = 1.0;
+  // The tolerance at the shape's defining points (segment ends), an addition to Algorithm 2;
+  // 0: off (the paper's: `tolerance_mm` everywhere).
+  double settle_mm = 0.0;
   int max_steps_per_waypoint = 50;
   double max_step_rad = 0.02;
   double spacing_mm = 0.5;     // waypoint spacing along the path
