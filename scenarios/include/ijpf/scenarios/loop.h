@@ -106,7 +106,7 @@ struct Reidentified {
   int waypoint = 0;             // the followed path's waypoint being driven to (shape index; negative: approach)
   double prediction_error = 0;  // the trigger window's error when it fired
   int moves = 0;                // exploratory moves given to the estimator
-  bool converged = false;       // false: the J^+ in use was kept
+  bool converged = false;       // false: the J^+ in use was kept (as it is when not adopted)
   bool tag_lost = false;        // it gave up with the tag lost on too many moves (the J^+ in use was kept)
   // The trigger's measure over the window's steps (the last `window` before it fired) for the J^+
   // in use and for the re-identified one (NaN when it did not converge).
