@@ -20,4 +20,5 @@ variants:
   kalman: {filter.online: kalman, filter.reidentify: true}
   rls: {filter.online: rls, filter.reidentify: true}
   broyden: {filter.online: broyden, filter.reidentify: true}
+  particle: {filter.online: particle, filter.reidentify: true}
   algorithm1: {filter.estimator: paper, filter.online: off, filter.reidentify: false}   # Algorithm 1 exactly as printed, then fixed

@@ -21,5 +21,6 @@ variants:
   rls: {filter.estimator: particle, filter.online: rls, filter.reidentify: true}
   kalman: {filter.estimator: particle, filter.online: kalman, filter.reidentify: true}
   broyden: {filter.estimator: particle, filter.online: broyden, filter.reidentify: true}
+  particle: {filter.estimator: particle, filter.online: particle, filter.reidentify: true}   # the posterior particle filter learning on, forgetting as rls
   algorithm1: {filter.estimator: paper, filter.online: off, filter.reidentify: false}       # Algorithm 1 exactly as printed, then fixed
   algorithm1-anyway: {filter.estimator: paper, filter.online: off, filter.reidentify: false, control.require_converged: false}  # its path run although it did not converge

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <limits>
 #include <new>
+#include <sstream>
 #include <stdexcept>
 
 #include "kernels.h"
@@ -281,6 +282,10 @@ ParticleFilter::ParticleFilter(const Prior& prior, const ParticleFilterSettings&
     throw std::invalid_argument("metropolis_sweeps must be >= 0 and max_stages >= 1");
   if (settings.convergence.window < 1 || !(settings.convergence.epsilon > 0.0))
     throw std::invalid_argument("convergence needs window >= 1 and epsilon > 0");
+  if (!(settings.forgetting > 0.0 && settings.forgetting <= 1.0))
+    throw std::invalid_argument("forgetting must lie in (0, 1]; got " + std::to_string(settings.forgetting));
+  if (settings.forgetting < 1.0 && settings.weighting != ParticleFilterSettings::Weighting::kPosterior)
+    throw std::invalid_argument("forgetting needs the posterior weighting (Algorithm 1 as printed keeps no history to forget)");
 
   const int A = actuators(), D = pose_dims();
   impl_ = std::make_unique<Impl>(A, D, n_, settings.threads);
@@ -315,9 +320,11 @@ ParticleFilter::ParticleFilter(const Prior& prior, const ParticleFilterSettings&
 ParticleFilter::~ParticleFilter() = default;
 
 std::string ParticleFilter::name() const {
-  return settings_.weighting == ParticleFilterSettings::Weighting::kPosterior
-             ? "particle (posterior)"
-             : "particle (algorithm 1 as written)";
+  if (settings_.weighting != ParticleFilterSettings::Weighting::kPosterior) return "particle (algorithm 1 as written)";
+  if (settings_.forgetting == 1.0) return "particle (posterior)";
+  std::ostringstream o;
+  o << "particle (posterior, forgetting " << settings_.forgetting << ")";
+  return o.str();
 }
 
 Eigen::MatrixXd ParticleFilter::particle(int i) const {
@@ -382,6 +389,19 @@ Status ParticleFilter::update_latest_move(const double* u, const double* chi, St
   return Status::kOk;
 }
 
+bool ParticleFilter::do_restart(const Prior& belief) {
+  if (settings_.weighting != ParticleFilterSettings::Weighting::kPosterior) return false;
+  for (int a = 0; a < belief.std.rows(); ++a)
+    for (int j = 0; j < belief.std.cols(); ++j)
+      if (!(belief.std(a, j) > 0)) return false;
+  ParticleFilter fresh(belief, settings_, Rng(rng_.next_u64(), 0x72657374617274ULL));  // "restart"
+  impl_ = std::move(fresh.impl_);
+  rng_ = fresh.rng_;
+  estimate_ = fresh.estimate_;
+  spread_ = fresh.spread_;
+  return true;
+}
+
 // Resample-move SMC on the full-history posterior, one row of J^+ at a time.
 Status ParticleFilter::update_posterior(const double* u, const double* chi, StepReport* report) {
   Impl& m = *impl_;
@@ -394,6 +414,31 @@ Status ParticleFilter::update_posterior(const double* u, const double* chi, Step
   int stages_total = 0;
   std::size_t accepted = 0, proposed = 0;
   double ess_min = 1.0;
+
+  // Forgetting: each row's particles carry the old target, prior x exp(-(x'Qx - 2 b.x) / 2) with
+  // the past statistics Q, b; the forgotten target has lambda Q, lambda b. The log ratio,
+  // (1 - lambda) (x'Qx - 2 b.x) / 2, joins their log weights; then the statistics are scaled.
+  // (Resampling and Metropolis moves below target the forgotten statistics.)
+  const double lambda = settings_.forgetting;
+  if (lambda < 1.0 && m.Q_prev.cwiseAbs().maxCoeff() > 0.0) {
+    const double k = 0.5 * (1.0 - lambda);
+    for (int a = 0; a < A; ++a) {
+      double* lw = m.logw.data + a * m.S;
+      const double* x = m.row(a);
+      for (int i = 0; i < N; ++i) {
+        double q = 0;
+        for (int j = 0; j < D; ++j) {
+          const double xj = x[static_cast<std::size_t>(j) * m.S + i];
+          double qj = 0;
+          for (int l = 0; l < D; ++l) qj += m.Q_prev(j, l) * x[static_cast<std::size_t>(l) * m.S + i];
+          q += xj * (qj - 2.0 * m.b_prev(j, a));
+        }
+        lw[i] += k * q;
+      }
+    }
+    m.Q_prev *= lambda;
+    m.b_prev *= lambda;
+  }
 
   for (int a = 0; a < A; ++a) {
     double* lw = m.logw.data + a * m.S;

@@ -55,6 +55,10 @@ int bench_filter(const BenchOptions& o) {
   s.sigma = system.residual_sigma;
   s.weighting = o.filter == "paper" ? ParticleFilterSettings::Weighting::kLatestMove
                                     : ParticleFilterSettings::Weighting::kPosterior;
+  if (o.filter == "particle") {  // the posterior filter learning on, as `filter.online: particle`
+    if (o.identification) throw std::invalid_argument("--identification: times identification; --filter particle is timed per update");
+    s.forgetting = 0.8;
+  }
 
   std::vector<double> hz;
   int rejected = 0;
@@ -269,8 +273,8 @@ void add_bench(CLI::App& app, Run* run) {
       ->check(CLI::IsMember({3, 6}))->capture_default_str();
   f->add_option("--filter", o->filter,
                 "paper: Algorithm 1 as written; posterior: the full-history filter; online estimators (issue 19): "
-                "rls (forgetting 0.8), kalman (process noise 2 rad/m), broyden")
-      ->check(CLI::IsMember({"paper", "posterior", "rls", "kalman", "broyden"}))->capture_default_str();
+                "rls (forgetting 0.8), kalman (process noise 2 rad/m), broyden, particle (the posterior filter, forgetting 0.8)")
+      ->check(CLI::IsMember({"paper", "posterior", "rls", "kalman", "broyden", "particle"}))->capture_default_str();
   add_seed_option(f, &o->seed, "Seed of the system, moves and filter");
   f->add_flag("--identification", o->identification,
               "Identification as in a run: per repeat a fresh system, prior and filter, its first --moves moves");

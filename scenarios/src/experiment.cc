@@ -157,6 +157,14 @@ std::unique_ptr<filter::Estimator> make_online_estimator(const Scenario& sc, con
   // The belief identification left.
   const filter::Prior belief = belief_from(id.jinv, id.spread);
   if (sc.online == "broyden") return std::make_unique<filter::BroydenJacobian>(belief, filter::BroydenSettings{});
+  if (sc.online == "particle") {
+    // The posterior particle filter from that belief, forgetting as rls does.
+    filter::ParticleFilterSettings ps;
+    ps.particles = sc.particles;
+    ps.sigma = sc.sigma;
+    ps.forgetting = sc.online_forgetting;
+    return std::make_unique<filter::ParticleFilter>(belief, ps, filter::Rng(sc.seed, 0x6f6e6c696e65ULL));  // "online"
+  }
   filter::KalmanSettings k;
   k.sigma = sc.sigma;
   if (sc.online == "rls") k.forgetting = sc.online_forgetting;

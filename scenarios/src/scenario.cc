@@ -72,7 +72,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
              {"held_out", [&](auto& m, auto& q) { s.held_out = r.integer(m, q, 0, 100); }},
              {"settle_s", [&](auto& m, auto& q) { s.settle_s = r.number(m, q, 0, 10); }},
              {"min_move_ratio", [&](auto& m, auto& q) { s.min_move_ratio = r.number(m, q, 0, 2); }},
-             {"online", [&](auto& m, auto& q) { s.online = r.one_of(m, q, {"off", "rls", "kalman", "broyden"}); }},
+             {"online", [&](auto& m, auto& q) { s.online = r.one_of(m, q, {"off", "rls", "kalman", "broyden", "particle"}); }},
              {"online_forgetting", [&](auto& m, auto& q) { s.online_forgetting = r.number(m, q, 0.5, 1); }},
              {"online_process_std", [&](auto& m, auto& q) { s.online_process_std = r.number(m, q, 0, 100); }},
              {"online_min_move_mm", [&](auto& m, auto& q) { s.online_min_move_mm = r.number(m, q, 0, 1); }},

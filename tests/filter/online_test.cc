@@ -5,6 +5,7 @@
 // allocate (unit).
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <atomic>
@@ -315,8 +316,8 @@ TEST(StepWindow, IsTheTriggersMeasureOverItsLastStepsForAnyJinv) {
 }
 
 // Re-identification hands an online estimator what it found: its estimate and spread become the
-// belief's, and the convergence test starts again; the particle filter cannot and says so.
-TEST(OnlineEstimators, RestartFromABeliefAndTheParticleFilterCannot) {
+// belief's, and the convergence test starts again; Algorithm 1 as printed cannot and says so.
+TEST(OnlineEstimators, RestartFromABeliefAndAlgorithm1AsPrintedCannot) {
   Rng rng(9);
   const SyntheticSystem sys = make_synthetic_system(3, 3.0, 0.03, rng);
   const Prior prior = broad_prior(sys, rng);
@@ -333,13 +334,89 @@ TEST(OnlineEstimators, RestartFromABeliefAndTheParticleFilterCannot) {
     EXPECT_FALSE(c.est->restart(wrong)) << c.label;
     EXPECT_EQ(c.est->estimate(), belief.mean) << c.label;
   }
+  // The posterior particle filter draws its particles afresh from the belief: its estimate and
+  // spread are the belief's within the draws' error (std / sqrt(N) for the mean).
   ParticleFilterSettings ps;
-  ps.particles = 100;
+  ps.particles = 4000;
   ps.sigma = sys.residual_sigma;
   ParticleFilter pf(prior, ps, Rng(3));
-  const Eigen::MatrixXd before = pf.estimate();
-  EXPECT_FALSE(pf.restart(belief));
-  EXPECT_EQ(pf.estimate(), before);
+  for (const Move& m : sample_moves(sys, 10, rng)) pf.update(m);
+  ASSERT_TRUE(pf.restart(belief));
+  EXPECT_FALSE(pf.converged());
+  for (int a = 0; a < 3; ++a)
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_NEAR(pf.estimate()(a, j), belief.mean(a, j), 5 * belief.std(a, j) / std::sqrt(4000.0));
+      EXPECT_NEAR(pf.spread()(a, j), belief.std(a, j), 0.1 * belief.std(a, j));
+    }
+  Prior flat = belief;
+  flat.std(0, 0) = 0;
+  EXPECT_FALSE(pf.restart(flat));
+  // Algorithm 1 as printed keeps no history to restart from.
+  ps.weighting = ParticleFilterSettings::Weighting::kLatestMove;
+  ps.particles = 100;
+  ParticleFilter latest(prior, ps, Rng(3));
+  const Eigen::MatrixXd before = latest.estimate();
+  EXPECT_FALSE(latest.restart(belief));
+  EXPECT_EQ(latest.estimate(), before);
+}
+
+// The posterior particle filter learning on with forgetting (issue 19): its target is the prior
+// times the likelihood of the moves, the one k moves old raised to lambda^k, a Gaussian known in
+// closed form per row of J^+: precision sum lambda^k chi chi' / sigma^2 + diag(1 / prior std^2),
+// mean its inverse times (sum lambda^k chi u_a / sigma^2 + prior mean / prior std^2). After 30
+// moves of one system and 20 of a changed one, its estimate is that mean within a quarter of the
+// target's std (measured: 0.07 at most over the 5 trials; the filter without forgetting is up to
+// 26 stds away), and within 10% of the new J^+; without forgetting it is still between the two.
+TEST(ParticleFilterOnline, WithForgettingItIsThePosteriorOfTheForgottenMoves) {
+  constexpr double kLambda = 0.8;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    Rng rng(300 + seed);
+    const SyntheticSystem before = make_synthetic_system(3, 3.0, 0.03, rng);
+    const SyntheticSystem after = changed(before);
+    const Prior prior = broad_prior(before, rng);
+    std::vector<Move> moves = sample_moves(before, 30, rng);
+    for (const Move& m : sample_moves(after, 20, rng)) moves.push_back(m);
+    ParticleFilterSettings ps;
+    ps.particles = 4000;
+    ps.sigma = before.residual_sigma;
+    ps.forgetting = kLambda;
+    ParticleFilter pf(prior, ps, Rng(seed));
+    ps.forgetting = 1.0;
+    ParticleFilter full(prior, ps, Rng(seed));
+    for (const Move& m : moves) {
+      ASSERT_EQ(pf.update(m).status, Status::kOk);
+      ASSERT_EQ(full.update(m).status, Status::kOk);
+    }
+    const double s2 = before.residual_sigma * before.residual_sigma;
+    for (int a = 0; a < 3; ++a) {
+      Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d h = Eigen::Vector3d::Zero();
+      double w = 1;
+      for (int k = static_cast<int>(moves.size()) - 1; k >= 0; --k, w *= kLambda) {
+        P += w * moves[k].chi_delta * moves[k].chi_delta.transpose() / s2;
+        h += w * moves[k].chi_delta * moves[k].u[a] / s2;
+      }
+      for (int j = 0; j < 3; ++j) {
+        const double inv = 1.0 / (prior.std(a, j) * prior.std(a, j));
+        P(j, j) += inv;
+        h[j] += prior.mean(a, j) * inv;
+      }
+      const Eigen::Vector3d mean = P.ldlt().solve(h);
+      const Eigen::Vector3d sd = P.inverse().diagonal().cwiseSqrt();
+      for (int j = 0; j < 3; ++j)
+        EXPECT_NEAR(pf.estimate()(a, j), mean[j], 0.25 * sd[j]) << "seed " << seed << " row " << a << " col " << j;
+    }
+    EXPECT_LT(relative_error(pf.estimate(), after.jinv), 0.10) << "seed " << seed;
+    EXPECT_GT(relative_error(full.estimate(), after.jinv), 0.10) << "seed " << seed;
+  }
+  ParticleFilterSettings bad;
+  bad.forgetting = 0;
+  Rng rng(1);
+  const Prior prior = broad_prior(make_synthetic_system(3, 3.0, 0.03, rng), rng);
+  EXPECT_THROW(ParticleFilter(prior, bad, Rng(1)), std::invalid_argument);
+  bad.forgetting = 0.9;
+  bad.weighting = ParticleFilterSettings::Weighting::kLatestMove;
+  EXPECT_THROW(ParticleFilter(prior, bad, Rng(1)), std::invalid_argument);
 }
 
 }  // namespace

@@ -51,6 +51,12 @@ struct ParticleFilterSettings {
   double ess_threshold = 0.5;
   int metropolis_sweeps = 4;  // Metropolis sweeps after each resampling
   int max_stages = 64;        // tempering stages per move and row, at most
+  // Learning on along a path (issue 19): before each move the past moves' sufficient statistics
+  // are multiplied by this, so the target is the prior times the likelihood of moves k steps old
+  // raised to forgetting^k (recursive least squares' exponential forgetting, with the prior kept
+  // whole). The particles are reweighted from the old target to the forgotten one, then the move
+  // is tempered in as before. 1: no forgetting (identification's full-history posterior).
+  double forgetting = 1.0;
 };
 
 class ParticleFilter final : public Estimator {
@@ -75,6 +81,9 @@ class ParticleFilter final : public Estimator {
  private:
   Status do_update(const Eigen::VectorXd& u, const Eigen::VectorXd& chi,
                    StepReport* report) override;
+  // kPosterior only: the particles drawn afresh from `belief`, the history forgotten; its draws
+  // from a generator split off this one's.
+  bool do_restart(const Prior& belief) override;
   Status update_latest_move(const double* u, const double* chi, StepReport* report);
   Status update_posterior(const double* u, const double* chi, StepReport* report);
 
