@@ -12,6 +12,13 @@
 #include "kernels.h"
 
 namespace ijpf::filter {
+
+namespace {
+// The posterior update's small matrices (pose dims, at most 6), on the stack: no allocation.
+using SmallMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 6, 6>;
+using SmallMatR = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, 6, 6>;
+using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, 6, 1>;
+}  // namespace
 namespace {
 
 // Particles per block. Each block has its own random stream and its own partial sums, combined
@@ -55,6 +62,7 @@ struct ParticleFilter::Impl {
   std::vector<double> block_w, block_w2, block_s1, block_s2, block_cross, block_max, block_scale;
   double sum_w2 = 0.0;
   std::vector<std::size_t> block_acc;
+  std::vector<double> block_offset;  // resample_rows' scratch, nb
 
   Eigen::VectorXd prior_mean, prior_inv_std;  // E, row-major
   Eigen::VectorXd centre;                     // E: moments are taken about it
@@ -86,6 +94,7 @@ struct ParticleFilter::Impl {
     block_max.resize(nb);
     block_scale.resize(nb);
     block_acc.resize(nb);
+    block_offset.resize(nb);
     mh_scale.assign(A, 2.38 / std::sqrt(static_cast<double>(D)));
   }
 
@@ -208,7 +217,8 @@ struct ParticleFilter::Impl {
   // from stream (key, 2b + 1)), and make it current.
   void resample_rows(int r0, int r1, double total, uint64_t key, Resampler kind,
                      const double* scale) {
-    std::vector<double> offset(nb, 0.0);
+    std::vector<double>& offset = block_offset;  // sized once: no allocation per resampling
+    offset[0] = 0.0;
     for (int b = 1; b < nb; ++b) offset[b] = offset[b - 1] + block_w[b - 1] * block_scale[b - 1];
     for_blocks([&](int b, std::size_t begin, std::size_t n) {
       const double sc = block_scale[b];
@@ -409,7 +419,9 @@ Status ParticleFilter::update_posterior(const double* u, const double* chi, Step
   const double inv_s2 = 1.0 / (settings_.sigma * settings_.sigma);
   const double tau = settings_.ess_threshold;
   Eigen::Map<const Eigen::VectorXd> c(chi, D);
-  const Eigen::MatrixXd Qm = c * c.transpose() * inv_s2;
+  SmallMat Qm(D, D);
+  Qm.noalias() = c * c.transpose();  // an outer product into Qm: no temporary
+  Qm *= inv_s2;
 
   int stages_total = 0;
   std::size_t accepted = 0, proposed = 0;
@@ -443,7 +455,7 @@ Status ParticleFilter::update_posterior(const double* u, const double* chi, Step
   for (int a = 0; a < A; ++a) {
     double* lw = m.logw.data + a * m.S;
     double* la = m.ell.data + a * m.S;
-    const Eigen::VectorXd bm = c * (u[a] * inv_s2);
+    const SmallVec bm = c * (u[a] * inv_s2);
     auto move_loglik = [&] {
       m.for_blocks([&](int, std::size_t begin, std::size_t n) {
         m.k.move_loglik(m.row(a) + begin, m.S, D, 0, 1, u + a, chi, 0.5 * inv_s2, n, false,
@@ -464,8 +476,8 @@ Status ParticleFilter::update_posterior(const double* u, const double* chi, Step
                               m.centre.data() + a * D, n, cross);
             m.accumulate_moments(b, begin, n, a, a + 1);
           });
-      Eigen::VectorXd mean1 = Eigen::VectorXd::Zero(D);
-      Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(D, D);
+      SmallVec mean1 = SmallVec::Zero(D);
+      SmallMat cov = SmallMat::Zero(D, D);
       for (int b = 0; b < m.nb; ++b) {
         const double sc = m.block_scale[b];
         for (int j = 0; j < D; ++j) mean1[j] += sc * m.block_s1[b * m.E + a * D + j];
@@ -492,29 +504,27 @@ Status ParticleFilter::update_posterior(const double* u, const double* chi, Step
       // std^2). The kernels take it as -|U (x - mu)|^2 / 2, U the upper Cholesky factor of P.
       const double* pm = m.prior_mean.data() + a * D;
       const double* pis = m.prior_inv_std.data() + a * D;
-      Eigen::MatrixXd P = m.Q_prev + phi * Qm;
-      Eigen::VectorXd h = m.b_prev.col(a) + phi * bm;
+      SmallMat P = m.Q_prev + phi * Qm;
+      SmallVec h = m.b_prev.col(a) + phi * bm;
       for (int j = 0; j < D; ++j) {
         P(j, j) += pis[j] * pis[j];
         h[j] += pm[j] * pis[j] * pis[j];
       }
-      Eigen::LLT<Eigen::MatrixXd> target(P);
+      Eigen::LLT<SmallMat> target(P);
       if (target.info() != Eigen::Success) return false;
-      const Eigen::VectorXd mu = target.solve(h);
-      const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> U =
+      const SmallVec mu = target.solve(h);
+      const SmallMatR U =
           target.matrixU();
       if (!mu.allFinite() || !U.allFinite()) return false;
       m.for_blocks([&](int, std::size_t begin, std::size_t n) {
         m.k.row_logtarget(m.row(a) + begin, m.S, D, U.data(), mu.data(), n, m.lt.data + begin);
       });
-      Eigen::LLT<Eigen::MatrixXd> llt(cov);
-      const Eigen::MatrixXd chol = llt.info() == Eigen::Success
-                                       ? Eigen::MatrixXd(llt.matrixL())
-                                       : Eigen::MatrixXd(cov.diagonal().cwiseSqrt().asDiagonal());
+      Eigen::LLT<SmallMat> llt(cov);
+      const SmallMat chol = llt.info() == Eigen::Success ? SmallMat(llt.matrixL())
+                                                         : SmallMat(cov.diagonal().cwiseSqrt().asDiagonal());
       for (int sweep = 0; sweep < settings_.metropolis_sweeps; ++sweep) {
         // Row-major lower-triangular step matrix for the kernel.
-        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Lr =
-            chol * m.mh_scale[a];
+        const SmallMatR Lr = chol * m.mh_scale[a];
         const uint64_t skey = rng_.next_u64();
         m.for_blocks([&](int b, std::size_t begin, std::size_t n) {
           Rng br(skey, static_cast<uint64_t>(b));

@@ -409,6 +409,26 @@ TEST(ParticleFilterOnline, WithForgettingItIsThePosteriorOfTheForgottenMoves) {
     EXPECT_LT(relative_error(pf.estimate(), after.jinv), 0.10) << "seed " << seed;
     EXPECT_GT(relative_error(full.estimate(), after.jinv), 0.10) << "seed " << seed;
   }
+  // Allocation-free after its first update, as the other online estimators are (single thread).
+#if !defined(__SANITIZE_ADDRESS__)
+  {
+    Rng rng(7);
+    const SyntheticSystem sys = make_synthetic_system(3, 3.0, 0.03, rng);
+    const Prior prior = broad_prior(sys, rng);
+    const std::vector<Move> moves = sample_moves(sys, 40, rng);
+    ParticleFilterSettings ps;
+    ps.particles = 1000;
+    ps.sigma = sys.residual_sigma;
+    ps.forgetting = kLambda;
+    ParticleFilter pf(prior, ps, Rng(7));
+    pf.update(moves[0]);
+    allocations = 0;
+    counting = true;
+    for (const Move& m : moves) pf.update(m);
+    counting = false;
+    EXPECT_EQ(allocations.load(), 0);
+  }
+#endif
   ParticleFilterSettings bad;
   bad.forgetting = 0;
   Rng rng(1);
