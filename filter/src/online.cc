@@ -122,6 +122,19 @@ Status BroydenJacobian::do_update(const Eigen::VectorXd& u, const Eigen::VectorX
   return Status::kOk;
 }
 
+namespace {
+// ||J^+ chi - u||^2, row by row: no temporary. The trigger's and the step window's measure.
+template <class U, class C>
+double squared_residual(const Eigen::MatrixXd& jinv, const U& u, const C& chi) {
+  double r2 = 0;
+  for (Eigen::Index a = 0; a < u.size(); ++a) {
+    const double r = jinv.row(a).dot(chi) - u[a];
+    r2 += r * r;
+  }
+  return r2;
+}
+}  // namespace
+
 PredictionTrigger::PredictionTrigger(const TriggerSettings& s) : settings_(s) {
   if (!(s.threshold > 0) || !std::isfinite(s.threshold))
     throw std::invalid_argument("trigger threshold: must be a finite number > 0; got " + number(s.threshold));
@@ -149,12 +162,7 @@ double PredictionTrigger::error() const {
 bool PredictionTrigger::observe(const Eigen::MatrixXd& jinv, const Eigen::VectorXd& u, const Eigen::VectorXd& chi) {
   if (jinv.rows() != u.size() || jinv.cols() != chi.size() || !u.allFinite() || !chi.allFinite() || !jinv.allFinite())
     return false;
-  double r2 = 0;  // ||J^+ chi - u||^2, row by row: no temporary
-  for (int a = 0; a < u.size(); ++a) {
-    const double r = jinv.row(a).dot(chi) - u[a];
-    r2 += r * r;
-  }
-  residual2_[next_] = r2;
+  residual2_[next_] = squared_residual(jinv, u, chi);
   move2_[next_] = u.squaredNorm();
   next_ = (next_ + 1) % settings_.window;
   count_ = std::min(count_ + 1, settings_.window);
@@ -187,10 +195,7 @@ double StepWindow::relative_error(const Eigen::MatrixXd& jinv) const {
   if (jinv.rows() != u_.rows() || jinv.cols() != chi_.rows() || !jinv.allFinite()) return nan;
   double r2 = 0, m2 = 0;
   for (int k = 0; k < count_; ++k) {
-    for (int a = 0; a < u_.rows(); ++a) {
-      const double r = jinv.row(a).dot(chi_.col(k)) - u_(a, k);
-      r2 += r * r;
-    }
+    r2 += squared_residual(jinv, u_.col(k), chi_.col(k));
     m2 += u_.col(k).squaredNorm();
   }
   return m2 > 0 ? std::sqrt(r2 / m2) : nan;
