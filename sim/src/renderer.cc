@@ -8,9 +8,14 @@
 
 #include "ijpf/filter/rng.h"
 
+#include <Eigen/SVD>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
@@ -41,8 +46,9 @@ Mesh unit_box() {
     for (double sign : {-1.0, 1.0}) {
       Eigen::Vector3d n = Eigen::Vector3d::Zero();
       n[axis] = sign;
+      // u x v along the outward normal: counter-clockwise seen from outside, like every mesh here.
       const Eigen::Vector3d u = Eigen::Vector3d::Unit((axis + 1) % 3) * 0.5;
-      const Eigen::Vector3d v = Eigen::Vector3d::Unit((axis + 2) % 3) * 0.5;
+      const Eigen::Vector3d v = Eigen::Vector3d::Unit((axis + 2) % 3) * (0.5 * sign);
       const Eigen::Vector3d c = n * 0.5;
       m.quad(c - u - v, c + u - v, c + u + v, c - u + v, n);
     }
@@ -107,6 +113,60 @@ cv::Mat tag_image(int id, int scale) {
   return texels;
 }
 
+// px[i] += sigma * noise[i], clamped to 0 to 255 and rounded half up, for n pixels. The compiler
+// kept the clamp's branches scalar (a sixth of a frame's render); SSE2 (every x86-64) does 16 a
+// step with the same arithmetic: single-precision multiply, add, clamp, +0.5, truncation, so the
+// same bytes as the scalar loop that does the rest.
+void add_noise(uint8_t* px, const float* noise, std::size_t n, float sigma) {
+  std::size_t i = 0;
+#ifdef __SSE2__
+  const __m128 s = _mm_set1_ps(sigma), lo = _mm_setzero_ps(), hi = _mm_set1_ps(255.0f), half = _mm_set1_ps(0.5f);
+  const __m128i zero = _mm_setzero_si128();
+  for (; i + 16 <= n; i += 16) {
+    const __m128i bytes = _mm_loadu_si128(reinterpret_cast<const __m128i*>(px + i));
+    const __m128i w0 = _mm_unpacklo_epi8(bytes, zero), w1 = _mm_unpackhi_epi8(bytes, zero);
+    const __m128i d[4] = {_mm_unpacklo_epi16(w0, zero), _mm_unpackhi_epi16(w0, zero), _mm_unpacklo_epi16(w1, zero),
+                          _mm_unpackhi_epi16(w1, zero)};
+    __m128i r[4];
+    for (int k = 0; k < 4; ++k) {
+      // (p + s * z): the product rounded to float, then the sum, as the scalar expression.
+      __m128 v = _mm_add_ps(_mm_cvtepi32_ps(d[k]), _mm_mul_ps(s, _mm_loadu_ps(noise + i + 4 * k)));
+      v = _mm_min_ps(_mm_max_ps(v, lo), hi);
+      r[k] = _mm_cvttps_epi32(_mm_add_ps(v, half));
+    }
+    const __m128i packed = _mm_packus_epi16(_mm_packs_epi32(r[0], r[1]), _mm_packs_epi32(r[2], r[3]));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(px + i), packed);
+  }
+#endif
+  for (; i < n; ++i) {
+    const float v = std::clamp(px[i] + sigma * noise[i], 0.0f, 255.0f);
+    px[i] = static_cast<uint8_t>(v + 0.5f);
+  }
+}
+
+// Whether a square of half-side h (m) in the z = 0 plane of X_CS, textured with `texels` across,
+// covers at least 1 / 0.7 pixels per texel in every direction at its corners and centre (the
+// projection's Jacobian's smaller singular value; the margin covers its variation in between):
+// then GL's level of detail is below 0 everywhere on it, and it is magnified all over.
+bool magnified_everywhere(const Eigen::Isometry3d& X_CS, double h, double fx, double fy, int texels) {
+  const double texel = 2 * h / texels;  // m
+  auto pixel = [&](double x, double y) {
+    const Eigen::Vector3d p = X_CS * Eigen::Vector3d(x, y, 0);
+    return Eigen::Vector2d(fx * p.x() / p.z(), fy * p.y() / p.z());
+  };
+  for (const Eigen::Vector2d& c : {Eigen::Vector2d(-h, -h), Eigen::Vector2d(h, -h), Eigen::Vector2d(h, h),
+                                   Eigen::Vector2d(-h, h), Eigen::Vector2d(0, 0)}) {
+    if (!((X_CS * Eigen::Vector3d(c.x(), c.y(), 0)).z() > 0)) return false;
+    const Eigen::Vector2d p = pixel(c.x(), c.y());
+    Eigen::Matrix2d J;  // pixels per texel
+    J.col(0) = pixel(c.x() + texel, c.y()) - p;
+    J.col(1) = pixel(c.x(), c.y() + texel) - p;
+    const double smallest = Eigen::JacobiSVD<Eigen::Matrix2d>(J).singularValues()(1);
+    if (!(smallest * 0.7 >= 1.0)) return false;
+  }
+  return true;
+}
+
 void multiply(const Eigen::Isometry3d& X) {
   const Eigen::Matrix4d M = X.matrix();
   glMultMatrixd(M.data());  // column-major, as GL wants
@@ -125,6 +185,7 @@ struct Renderer::Impl {
   std::map<int, GLuint> tag_textures;
   // Tag family geometry: the full tag image is total_width cells, the black square width_at_border.
   double tag_extent = 10.0 / 8.0;
+  int tag_texels = 160;  // the tag texture's side
 
   ~Impl() {
     if (context) OSMesaDestroyContext(context);
@@ -133,6 +194,7 @@ struct Renderer::Impl {
     auto it = tag_textures.find(id);
     if (it != tag_textures.end()) return it->second;
     const cv::Mat img = tag_image(id, 16);
+    tag_texels = img.cols;
     GLuint tex = 0;
     glGenTextures(1, &tex);
     glBindTexture(GL_TEXTURE_2D, tex);
@@ -147,6 +209,8 @@ struct Renderer::Impl {
     tag_textures[id] = tex;
     return tex;
   }
+  cv::Mat render(const std::vector<Drawable>& scene, const Eigen::Isometry3d& X_WC,
+                 const hal::CameraIntrinsics& camera, const ImageEffects& fx, const cv::Rect& region);
   void draw(const Mesh& m) {
     glVertexPointer(3, GL_FLOAT, 0, m.vertices.data());
     glNormalPointer(GL_FLOAT, 0, m.normals.data());
@@ -174,9 +238,45 @@ Renderer::~Renderer() = default;
 cv::Mat Renderer::render(const std::vector<Drawable>& scene, const Eigen::Isometry3d& X_WC,
                          const hal::CameraIntrinsics& camera, const ImageEffects& fx) {
   camera.validate();
-  Impl& m = *impl_;
+  return impl_->render(scene, X_WC, camera, fx, cv::Rect(0, 0, camera.width, camera.height));
+}
+
+cv::Mat Renderer::render(const std::vector<Drawable>& scene, const Eigen::Isometry3d& X_WC,
+                         const hal::CameraIntrinsics& camera, const ImageEffects& fx, const cv::Rect& region) {
+  camera.validate();
+  const cv::Rect clipped = region & cv::Rect(0, 0, camera.width, camera.height);
+  if (clipped.empty())
+    throw std::invalid_argument("renderer: the region (" + std::to_string(region.x) + ", " + std::to_string(region.y) +
+                                ", " + std::to_string(region.width) + " x " + std::to_string(region.height) +
+                                ") has no pixel in the " + std::to_string(camera.width) + " x " +
+                                std::to_string(camera.height) + " image");
+  return impl_->render(scene, X_WC, camera, fx, clipped);
+}
+
+cv::Mat Renderer::Impl::render(const std::vector<Drawable>& scene, const Eigen::Isometry3d& X_WC,
+                               const hal::CameraIntrinsics& camera, const ImageEffects& fx, const cv::Rect& region) {
+  Impl& m = *this;
+  const cv::Rect image(0, 0, camera.width, camera.height);
+  const bool whole = region == image;
+  // What is drawn: the region, and around it what its blur reaches (OpenCV's 8-bit Gaussian
+  // kernel reaches 3 sigma; one pixel more), within the image; its sides then rounded up to 32
+  // pixels (within the image), so that a window that changes size by a few pixels from frame to
+  // frame keeps the same framebuffer: OSMesa reallocates and clears it, page by fresh page,
+  // whenever its size changes.
+  const int reach = fx.blur_sigma > 0 ? static_cast<int>(std::ceil(3 * fx.blur_sigma)) + 1 : 0;
+  cv::Rect drawn = image;
+  if (!whole) {
+    drawn = cv::Rect(region.x - reach, region.y - reach, region.width + 2 * reach, region.height + 2 * reach) & image;
+    auto round_up = [](int* start, int* length, int limit) {
+      const int q = std::min(limit, (*length + 31) / 32 * 32);
+      *start = std::clamp(*start - (q - *length) / 2, 0, limit - q);
+      *length = q;
+    };
+    round_up(&drawn.x, &drawn.width, image.width);
+    round_up(&drawn.y, &drawn.height, image.height);
+  }
   const int ss = m.supersampling;
-  const int W = camera.width * ss, H = camera.height * ss;
+  const int W = drawn.width * ss, H = drawn.height * ss;
   m.buffer.resize(static_cast<std::size_t>(W) * H * 4);
   if (!OSMesaMakeCurrent(m.context, m.buffer.data(), GL_UNSIGNED_BYTE, W, H))
     throw std::runtime_error("renderer: OSMesaMakeCurrent failed for " + std::to_string(W) + " x " +
@@ -188,12 +288,19 @@ cv::Mat Renderer::render(const std::vector<Drawable>& scene, const Eigen::Isomet
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LEQUAL);
-  glDisable(GL_CULL_FACE);  // the y flip below reverses the winding; nothing here needs culling
+  // Back faces are culled: every mesh is closed and wound counter-clockwise seen from outside, so
+  // its faces turned away are hidden behind its own front faces and need not be shaded (half the
+  // object's fragments). The projection's y flip turns OpenCV's y down into GL's y up, the same
+  // image: a face counter-clockwise seen from the camera is counter-clockwise on screen.
+  glEnable(GL_CULL_FACE);
+  glCullFace(GL_BACK);
+  glFrontFace(GL_CCW);
 
   // Projection straight from OpenCV's camera frame (x right, y down, z forward) to clip space:
   // a pixel centre (u, v) of the supersampled image lands on the centre of GL's pixel.
   const double fxs = camera.fx * ss, fys = camera.fy * ss;
-  const double cxs = ss * (camera.cx + 0.5) - 0.5, cys = ss * (camera.cy + 0.5) - 0.5;
+  // A window of the image: the principal point shifted by the window's origin, whole pixels.
+  const double cxs = ss * (camera.cx - drawn.x + 0.5) - 0.5, cys = ss * (camera.cy - drawn.y + 0.5) - 0.5;
   const double n = 0.001, f = 3.0;
   Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
   P(0, 0) = 2 * fxs / W;
@@ -223,8 +330,8 @@ cv::Mat Renderer::render(const std::vector<Drawable>& scene, const Eigen::Isomet
   glLightModelfv(GL_LIGHT_MODEL_AMBIENT, ambient);
   glEnable(GL_COLOR_MATERIAL);
   glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE);
-  // One-sided: the normal given is used as it is. (The projection's y flip mirrors the winding,
-  // so two-sided lighting would light every front face from behind.)
+  // One-sided: the normal given is used as it is (back faces are culled, and the tag's quad is
+  // seen from its face).
   glLightModeli(GL_LIGHT_MODEL_TWO_SIDE, GL_FALSE);
   glEnable(GL_NORMALIZE);
   glEnableClientState(GL_VERTEX_ARRAY);
@@ -252,11 +359,18 @@ cv::Mat Renderer::render(const std::vector<Drawable>& scene, const Eigen::Isomet
         // The tag with its white border, exactly in its plane: a polygon offset (depth only, not
         // geometry) keeps the face it is stuck on from showing through.
         const double h = 0.5 * d.size.x() * m.tag_extent, z = 0.0;
+        glDisable(GL_CULL_FACE);  // one quad, seen from its face
         glEnable(GL_POLYGON_OFFSET_FILL);
         glPolygonOffset(-2.0f, -8.0f);
         glColor3f(1, 1, 1);
         glEnable(GL_TEXTURE_2D);
         glBindTexture(GL_TEXTURE_2D, m.texture_of(d.tag_id));
+        // Where the tag is magnified all over (more than a pixel per texel: GL then filters with
+        // the magnification filter alone), the mipmaps are not looked at, and leaving them out
+        // spares llvmpipe the level of detail per pixel: the same pixels, a sixth faster.
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER,
+                        magnified_everywhere(X_CW * d.X_WS, h, fxs, fys, m.tag_texels) ? GL_LINEAR
+                                                                                      : GL_LINEAR_MIPMAP_LINEAR);
         glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_MODULATE);
         glDisableClientState(GL_VERTEX_ARRAY);
         glDisableClientState(GL_NORMAL_ARRAY);
@@ -271,6 +385,7 @@ cv::Mat Renderer::render(const std::vector<Drawable>& scene, const Eigen::Isomet
         glEnableClientState(GL_NORMAL_ARRAY);
         glDisable(GL_TEXTURE_2D);
         glDisable(GL_POLYGON_OFFSET_FILL);
+        glEnable(GL_CULL_FACE);
         break;
       }
     }
@@ -280,21 +395,29 @@ cv::Mat Renderer::render(const std::vector<Drawable>& scene, const Eigen::Isomet
 
   cv::Mat rgba(H, W, CV_8UC4, m.buffer.data()), bgr;
   cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
+  cv::Mat small;
+  if (ss > 1) cv::resize(bgr, small, drawn.size(), 0, 0, cv::INTER_AREA);
+  else small = bgr;
+  if (fx.blur_sigma > 0) cv::GaussianBlur(small, small, cv::Size(0, 0), fx.blur_sigma);
   cv::Mat out;
-  if (ss > 1) cv::resize(bgr, out, cv::Size(camera.width, camera.height), 0, 0, cv::INTER_AREA);
-  else out = bgr;
-  if (fx.blur_sigma > 0) cv::GaussianBlur(out, out, cv::Size(0, 0), fx.blur_sigma);
+  if (whole) {
+    out = small;
+  } else {
+    out = cv::Mat::zeros(camera.height, camera.width, CV_8UC3);
+    small(cv::Rect(region.tl() - drawn.tl(), region.size())).copyTo(out(region));
+  }
   if (fx.pixel_noise > 0) {
     // Additive Gaussian noise per pixel and channel, from the seeded batched generator (OpenCV's
-    // own normal generator took 25 ms a frame here).
-    const std::size_t count = out.total() * out.channels();
+    // own normal generator took 25 ms a frame here): the region's rows, in order.
+    const std::size_t row = static_cast<std::size_t>(region.width) * out.channels();
+    const std::size_t count = row * static_cast<std::size_t>(region.height);
     m.noise.resize(count);
     m.rng.fill_normal(m.noise.data(), count);
     const float sigma = static_cast<float>(fx.pixel_noise);
-    uint8_t* px = out.ptr<uint8_t>();  // continuous: resize and cvtColor allocate fresh
-    for (std::size_t i = 0; i < count; ++i) {
-      const float v = std::clamp(px[i] + sigma * m.noise[i], 0.0f, 255.0f);
-      px[i] = static_cast<uint8_t>(v + 0.5f);
+    for (int y = 0; y < region.height; ++y) {
+      uint8_t* px = out.ptr<uint8_t>(region.y + y) + static_cast<std::size_t>(region.x) * out.channels();
+      const float* nz = m.noise.data() + row * static_cast<std::size_t>(y);
+      add_noise(px, nz, row, sigma);
     }
   }
   return out;

@@ -286,5 +286,63 @@ TEST(Tracker, SearchNearTheLastFindGivesTheWholeFramesPose) {
   EXPECT_EQ(near_finds, 36);  // every frame but the first, the jump, the hidden one and the next
 }
 
+// A window read out (issue 15): the twin renders just the tracker's region, with the projection
+// shifted by whole pixels. Its pixels are the whole frame's but for round-off (llvmpipe snaps
+// the shifted window coordinates to its subpixel grid and interpolates from them), the blur is
+// taken from beyond the window's edge, and outside it the image is black. The noise is drawn for the window alone: a fresh draw of the same distribution.
+TEST(Renderer, AWindowHasTheWholeFramesPixelsAndBlackAroundThem) {
+  const hal::CameraIntrinsics cam;
+  Eigen::Isometry3d X_CT = Eigen::Isometry3d::Identity();
+  X_CT.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 0.5, 0).normalized()).toRotationMatrix();
+  X_CT.translation() = Eigen::Vector3d(-0.01, 0.008, 0.08);
+  std::vector<Drawable> scene = printed_tag(X_CT, 0.015, 3, 0.022);
+  Drawable rod;  // something behind it, across the window's edges
+  rod.kind = Drawable::Kind::kCylinder;
+  rod.X_WS.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  rod.X_WS.translation() = Eigen::Vector3d(0, 0.01, 0.1);
+  rod.size = Eigen::Vector3d(0.006, 0.006, 0.2);
+  rod.rgb = Eigen::Vector3f(0.9f, 0.7f, 0.1f);
+  scene.push_back(rod);
+  Renderer renderer(3, 2);
+  ImageEffects blurred;
+  blurred.blur_sigma = 0.8;
+  for (const ImageEffects& fx : {ImageEffects{}, blurred}) {
+    const cv::Mat whole = renderer.render(scene, Eigen::Isometry3d::Identity(), cam, fx);
+    // Inside, across an edge of the image, and clipped by it.
+    for (const cv::Rect& w : {cv::Rect(200, 180, 160, 140), cv::Rect(0, 250, 300, 230), cv::Rect(500, -20, 300, 100)}) {
+      const cv::Mat part = renderer.render(scene, Eigen::Isometry3d::Identity(), cam, fx, w);
+      ASSERT_EQ(part.size(), whole.size());
+      ASSERT_EQ(part.type(), whole.type());
+      const cv::Rect in = w & cv::Rect(0, 0, cam.width, cam.height);
+      cv::Mat diff;
+      cv::absdiff(part(in), whole(in), diff);
+      // Shading differs by a grey level here and there (attributes are interpolated from the
+      // shifted window coordinates), an edge pixel by up to a quarter of its contrast where one
+      // of its four samples changes side.
+      EXPECT_LE(cv::mean(diff.reshape(1))[0], 0.2) << "window " << w << ", blur " << fx.blur_sigma;
+      EXPECT_LE(cv::countNonZero(diff.reshape(1) > 3), static_cast<int>(0.001 * diff.total() * 3))
+          << "window " << w << ", blur " << fx.blur_sigma;
+      cv::Mat outside = part.clone();
+      outside(in).setTo(cv::Scalar::all(0));
+      EXPECT_EQ(cv::countNonZero(outside.reshape(1)), 0) << "window " << w;
+    }
+  }
+  ImageEffects noisy;
+  noisy.pixel_noise = 4.0;
+  const cv::Mat clean = renderer.render(scene, Eigen::Isometry3d::Identity(), cam);
+  const cv::Rect w(100, 100, 400, 300);
+  const cv::Mat part = renderer.render(scene, Eigen::Isometry3d::Identity(), cam, noisy, w);
+  cv::Mat d;
+  cv::subtract(part(w), clean(w), d, cv::noArray(), CV_64F);
+  cv::Scalar mean, std;
+  cv::meanStdDev(d.reshape(1), mean, std);
+  // Rounding to whole grey levels adds 1/12 of a level's variance; the clamp at 0 and 255 bites
+  // only on the tag's black and white, a small share of the window.
+  EXPECT_NEAR(mean[0], 0.0, 0.1);
+  EXPECT_NEAR(std[0], std::sqrt(16.0 + 1.0 / 12), 0.25);
+  EXPECT_THROW(renderer.render(scene, Eigen::Isometry3d::Identity(), cam, noisy, cv::Rect(700, 10, 50, 50)),
+               std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace ijpf::sim

@@ -50,6 +50,15 @@ class Renderer {
   // image of the camera's size.
   cv::Mat render(const std::vector<Drawable>& scene, const Eigen::Isometry3d& X_WC,
                  const hal::CameraIntrinsics& camera, const ImageEffects& effects = {});
+  // Only `region` (px, clipped to the image) of that image, the way a camera reads out a window:
+  // an image of the camera's size whose pixels inside the region are those of the whole frame
+  // (the same projection, shifted by whole pixels; blur taken from beyond the region's edge) and
+  // black outside it. The pixel noise is drawn for the region's pixels only, so it differs from
+  // the whole frame's draw but not in distribution. Rasterization cost scales with the region's
+  // area. An empty region (after clipping) throws std::invalid_argument.
+  cv::Mat render(const std::vector<Drawable>& scene, const Eigen::Isometry3d& X_WC,
+                 const hal::CameraIntrinsics& camera, const ImageEffects& effects,
+                 const cv::Rect& region);
 
  private:
   struct Impl;
