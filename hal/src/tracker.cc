@@ -32,6 +32,9 @@ struct TagTracker::Impl {
   cv::Mat K, dist;
   std::vector<cv::Point3d> object_points;
   std::optional<cv::Rect> last;  // the tag's corners' bounding box in the last frame it was found
+  // The grey image, one row longer than the camera's (see track_window), kept between frames.
+  cv::Mat padded;
+  std::vector<double> profile;  // refine_corners' samples along one normal
 
   ~Impl() {
     if (detector) apriltag_detector_destroy(detector);
@@ -89,9 +92,10 @@ Eigen::Isometry3d pose_from(const cv::Mat& rvec, const cv::Mat& tvec) {
   return X;
 }
 
-double bilinear(const cv::Mat& grey, double x, double y) {
+// The grey level at (x, y), bilinear; NaN outside `seen` (the pixels the camera read).
+double bilinear(const cv::Mat& grey, const cv::Rect& seen, double x, double y) {
   const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-  if (x0 < 0 || y0 < 0 || x0 + 1 >= grey.cols || y0 + 1 >= grey.rows) return NAN;
+  if (x0 < seen.x || y0 < seen.y || x0 + 1 >= seen.x + seen.width || y0 + 1 >= seen.y + seen.height) return NAN;
   const double fx = x - x0, fy = y - y0;
   const uint8_t* r0 = grey.ptr<uint8_t>(y0);
   const uint8_t* r1 = grey.ptr<uint8_t>(y0 + 1);
@@ -106,7 +110,8 @@ double bilinear(const cv::Mat& grey, double x, double y) {
 // and both rings are a cell wide); a line through those points per edge, and the corners are
 // where neighbouring lines meet. On a rendered tag this cuts the corner error about in half.
 // Leaves a corner as it was where an edge gives too few points.
-void refine_corners(const cv::Mat& grey, std::vector<cv::Point2d>* corners) {
+void refine_corners(const cv::Mat& grey, const cv::Rect& seen, std::vector<cv::Point2d>* corners,
+                    std::vector<double>* profile) {
   std::vector<cv::Point2d>& p = *corners;
   const cv::Point2d centre = (p[0] + p[1] + p[2] + p[3]) / 4;
   double side = 0;
@@ -124,10 +129,11 @@ void refine_corners(const cv::Mat& grey, std::vector<cv::Point2d>* corners) {
     for (int k = 0; k < samples; ++k) {
       const cv::Point2d base = a + (b - a) * (0.2 + 0.6 * (k + 0.5) / samples);
       const double step = 0.1, reach = 0.6 * cell;
-      std::vector<double> prof;
+      std::vector<double>& prof = *profile;
+      prof.clear();
       for (double t = -reach; t <= reach + 1e-9; t += step) {
         const cv::Point2d q = base + n * t;
-        prof.push_back(bilinear(grey, q.x, q.y));
+        prof.push_back(bilinear(grey, seen, q.x, q.y));
       }
       const int m = static_cast<int>(prof.size());
       double black = 0, white = 0;
@@ -197,7 +203,23 @@ bool resolve_flip(const TrackerSettings& s, double e1, const Eigen::Isometry3d& 
   return true;
 }
 
-TrackResult TagTracker::track(const cv::Mat& image) const {
+cv::Rect TagTracker::search_region() const {
+  const Impl& m = *impl_;
+  if (!m.settings.search_near_last || !m.last) return {};
+  // Around the last find: its box grown by the margin, the origin on AprilTag's 4-pixel
+  // threshold tiles so the region's tiles are the whole image's.
+  const cv::Rect& b = *m.last;
+  const int grow = static_cast<int>(std::ceil(m.settings.search_margin * std::max(b.width, b.height)));
+  const int x0 = std::max(0, (b.x - grow) / 4 * 4), y0 = std::max(0, (b.y - grow) / 4 * 4);
+  const cv::Rect region =
+      cv::Rect(x0, y0, b.x + b.width + grow - x0, b.y + b.height + grow - y0) & cv::Rect(0, 0, m.camera.width, m.camera.height);
+  if (region.width < 16 || region.height < 16) return {};
+  return region;
+}
+
+TrackResult TagTracker::track(const cv::Mat& image) const { return track_window(image, cv::Rect()); }
+
+TrackResult TagTracker::track_window(const cv::Mat& image, const cv::Rect& window) const {
   Impl& m = *impl_;
   TrackResult r;
   if (image.empty() || image.cols != m.camera.width || image.rows != m.camera.height)
@@ -209,11 +231,22 @@ TrackResult TagTracker::track(const cv::Mat& image) const {
   // edge runs up to a row past the image (AddressSanitizer found it); the spare row takes that.
   if (image.type() != CV_8UC1 && image.type() != CV_8UC3)
     throw std::invalid_argument("tracker: image must be 8-bit grey or BGR");
-  cv::Mat padded(image.rows + 1, image.cols, CV_8UC1);
-  cv::Mat grey = padded.rowRange(0, image.rows);
-  if (image.type() == CV_8UC1) image.copyTo(grey);
-  else cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-  CV_Assert(grey.data == padded.data && grey.step[0] == padded.step[0]);  // written in place
+  const cv::Rect whole(0, 0, image.cols, image.rows);
+  // What the camera read: the whole image, or the window it was asked for; only that is made grey
+  // (the rest of the buffer is never looked at).
+  const cv::Rect readable = window.empty() ? whole : window & whole;
+  if (readable.width < 16 || readable.height < 16)
+    throw std::invalid_argument("tracker: the window read out (" + std::to_string(window.width) + " x " +
+                                std::to_string(window.height) + " at " + std::to_string(window.x) + ", " +
+                                std::to_string(window.y) + ") has fewer than 16 x 16 pixels in the image");
+  m.padded.create(image.rows + 1, image.cols, CV_8UC1);
+  cv::Mat grey = m.padded.rowRange(0, image.rows);
+  {
+    cv::Mat dst = grey(readable);
+    if (image.type() == CV_8UC1) image(readable).copyTo(dst);
+    else cv::cvtColor(image(readable), dst, cv::COLOR_BGR2GRAY);
+    CV_Assert(dst.data == grey.data + readable.y * grey.step[0] + readable.x);  // written in place
+  }
 
   // AprilTag on a region of the grey image (Debian's libapriltag exports no image constructor:
   // the region of our buffer is wrapped), the tag's best detection kept, its corners in the
@@ -241,22 +274,18 @@ TrackResult TagTracker::track(const cv::Mat& image) const {
       if (best == nullptr || d->decision_margin > best->decision_margin) best = d;
     }
   };
-  const cv::Rect whole(0, 0, grey.cols, grey.rows);
-  if (m.settings.search_near_last && m.last) {
-    // Around the last find: its box grown by the margin, the origin on AprilTag's 4-pixel
-    // threshold tiles so the region's tiles are the whole image's.
-    const cv::Rect& b = *m.last;
-    const int grow = static_cast<int>(std::ceil(m.settings.search_margin * std::max(b.width, b.height)));
-    const int x0 = std::max(0, (b.x - grow) / 4 * 4), y0 = std::max(0, (b.y - grow) / 4 * 4);
-    const cv::Rect region = cv::Rect(x0, y0, b.x + b.width + grow - x0, b.y + b.height + grow - y0) & whole;
-    if (region.width >= 16 && region.height >= 16) detect(region);
+  cv::Rect region = search_region() & readable;
+  if (region.width < 16 || region.height < 16) region = cv::Rect();
+  if (!region.empty()) {
+    detect(region);
     r.found_near_last = best != nullptr;
   }
-  if (best == nullptr) detect(whole);
+  if (best == nullptr && region != readable) detect(readable);
   m.last.reset();
   if (best == nullptr) {
     r.status = TrackStatus::kLost;
     r.reason = "tag " + std::to_string(m.settings.tag_id) + " not found" +
+               (readable != whole ? std::string(" in the window read out") : std::string()) +
                (r.other_tags ? " (" + std::to_string(r.other_tags) + " other tags in view)" : "");
     apriltag_detections_destroy(detections);
     return r;
@@ -276,7 +305,7 @@ TrackResult TagTracker::track(const cv::Mat& image) const {
     std::vector<cv::Point2f> c(pixels.begin(), pixels.end());
     m.last = cv::boundingRect(c) & whole;
   }
-  if (m.settings.refine_corners) refine_corners(grey, &pixels);
+  if (m.settings.refine_corners) refine_corners(grey, readable, &pixels, &m.profile);
   for (int i = 0; i < 4; ++i) r.corners[i] = Eigen::Vector2d(pixels[i].x, pixels[i].y);
 
   std::vector<cv::Mat> rvecs, tvecs;

@@ -28,6 +28,8 @@ struct CameraOptions {
   int supersampling = 2;
   uint64_t seed = 1;
   bool full_frame = false;  // search every frame whole (the tracker's search_near_last off)
+  bool whole_frames = false;  // render every frame whole, not the tracker's window only
+  double search_margin = hal::TrackerSettings{}.search_margin;  // tag widths
   std::string out;
 };
 
@@ -47,6 +49,7 @@ int bench_camera(const CameraOptions& o) {
   ts.tag_size = object.tag_size;
   ts.X_TP = object.X_TP;
   ts.search_near_last = !o.full_frame;
+  ts.search_margin = o.search_margin;
   const hal::TagTracker tracker(cam, ts);
   sim::Renderer renderer(o.seed, o.supersampling);
   sim::ImageEffects fx;
@@ -54,24 +57,41 @@ int bench_camera(const CameraOptions& o) {
   const Eigen::Isometry3d X_PC = sim::palm_camera_pose(world);
   filter::Rng rng(o.seed);
   std::vector<double> render_ms, track_ms, error_mm;
-  int found = 0;
+  int found = 0, windowed = 0, rereads = 0;
   using clock = std::chrono::steady_clock;
   for (int k = 0; k < o.frames; ++k) {
     for (int t = 0; t < 3; ++t)
       world.set_servo_goal(t, g.servo_goals[t] + 0.02 * (2 * rng.uniform() - 1));
     world.step(33);
-    const auto t0 = clock::now();
-    const cv::Mat img = renderer.render(sim::twin_scene(world, false), X_PC, cam, fx);
-    const auto t1 = clock::now();
-    const hal::TrackResult tr = tracker.track(img);
-    const auto t2 = clock::now();
+    // As a run's loop reads the twin (scenarios::HandLoop): the tracker's window only, and the
+    // whole frame again where the tag is not in it.
+    const std::vector<sim::Drawable> scene = sim::twin_scene(world, false);
+    const cv::Rect window = o.whole_frames ? cv::Rect() : tracker.search_region();
+    using ms = std::chrono::duration<double, std::milli>;
+    auto t0 = clock::now();
+    cv::Mat img = window.empty() ? renderer.render(scene, X_PC, cam, fx) : renderer.render(scene, X_PC, cam, fx, window);
+    auto t1 = clock::now();
+    hal::TrackResult tr = window.empty() ? tracker.track(img) : tracker.track_window(img, window);
+    auto t2 = clock::now();
+    double render = ms(t1 - t0).count(), track = ms(t2 - t1).count();
+    if (!window.empty()) ++windowed;
+    if (!window.empty() && !tr.has_corners) {
+      ++rereads;
+      t0 = clock::now();
+      img = renderer.render(scene, X_PC, cam, fx);
+      t1 = clock::now();
+      tr = tracker.track(img);
+      t2 = clock::now();
+      render += ms(t1 - t0).count();
+      track += ms(t2 - t1).count();
+    }
     if (tr.ok()) {
       ++found;
       const Eigen::Vector3d truth = (X_PC.inverse() * world.pom_pose()).translation();
       error_mm.push_back(1e3 * (tr.X_CP.translation() - truth).norm());
     }
-    render_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-    track_ms.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
+    render_ms.push_back(render);
+    track_ms.push_back(track);
     if ((k + 1) % 100 == 0 || k + 1 == o.frames)
       std::fprintf(stderr, "\rijpf bench camera: %d/%d frames", k + 1, o.frames), std::fflush(stderr);
   }
@@ -97,6 +117,9 @@ int bench_camera(const CameraOptions& o) {
   j["frames"] = o.frames;
   j["tag_found"] = found;
   j["search"] = o.full_frame ? "full frame" : "near the last find";
+  j["search_margin"] = o.search_margin;
+  j["frames_windowed"] = windowed;  // rendered as the tracker's window only
+  j["frames_reread_whole"] = rereads;  // the tag not in the window: rendered again whole
   // The POM's tracked position against the twin's, over the frames the tag was found in.
   j["pom_error_mm_median"] = std::round(median(error_mm) * 1e4) / 1e4;
   j["pom_error_mm_p95"] = std::round(quantile(error_mm, 0.95) * 1e4) / 1e4;
@@ -125,6 +148,10 @@ void add_bench_camera(CLI::App& bench, Run* run) {
       ->check(CLI::Range(1, 4))->capture_default_str();
   add_seed_option(c, &o->seed, "Seed of the moves and the noise");
   c->add_flag("--full-frame", o->full_frame, "Search every frame whole, not first around where the tag was last found");
+  c->add_flag("--whole-frames", o->whole_frames,
+              "Render every frame whole, not only the window the tracker searches (as a run with a video)");
+  c->add_option("--search-margin", o->search_margin, "The tracker's search region around its last find, tag widths on every side")
+      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
   c->add_option("--out", o->out, "Also write the JSON here");
   c->callback([run, o] { *run = [o] { return bench_camera(*o); }; });
 }

@@ -38,6 +38,7 @@ struct BenchRunOptions {
   int cpu = -1;                // -1: the first CPU this process may run on; -2: unpinned
   std::string out = "runs/bench-run";
   bool full_frame = false;  // the tracker searches every frame whole
+  bool whole_frames = false;  // the twin renders every frame whole, not the tracker's window only
   bool quiet = false;
 };
 
@@ -73,6 +74,7 @@ nlohmann::json one_run(const scenarios::Scenario& sc, bool video, const BenchRun
   scenarios::RunOptions ro;
   ro.out = o.out;
   ro.search_near_last = !o.full_frame;
+  ro.windowed_reads = !o.whole_frames;
   ro.video = video;
   ro.progress = o.quiet ? nullptr : stderr;  // the run's own progress (identification, waypoints)
   profile::reset();
@@ -142,6 +144,7 @@ int bench_run(const BenchRunOptions& o) {
                      {"seed", sc.seed},
                      {"cpu", pinned == -2 ? nlohmann::json(nullptr) : nlohmann::json(pinned)},
                      {"tracker_search", o.full_frame ? "full frame" : "near the last find"},
+                     {"palm_frames", o.whole_frames || o.full_frame ? "whole" : "the tracker's window without a video"},
                      {"malloc", md && std::string(md) == "1" ? "glibc defaults" : "ijpf's thresholds"}};
   for (bool v : videos) all["runs"].push_back(one_run(sc, v, o));
   std::printf("%s\n", all.dump().c_str());
@@ -165,6 +168,8 @@ void add_bench_run(CLI::App& bench, Run* run) {
   c->add_option("--out", o->out, "Scratch output folder, rewritten by each run")->capture_default_str();
   c->add_flag("--quiet", o->quiet, "Only the tables on stderr, not the runs' progress");
   c->add_flag("--full-frame", o->full_frame, "The tracker searches every frame whole, not first around its last find");
+  c->add_flag("--whole-frames", o->whole_frames,
+              "The twin renders every palm frame whole, not only the tracker's window (as with a video)");
   c->callback([run, o] {
     *run = [o] {
       try {

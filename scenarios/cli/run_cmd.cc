@@ -24,6 +24,7 @@ struct RunOptions {
   std::optional<std::string> seed;  // text: parsed strictly (CLI11 would wrap -1 and saturate 1e23)
   std::vector<std::string> sets;
   bool no_video = false;
+  bool whole_frames = false;
   bool quiet = false;
   bool identify_only = false;  // `ijpf identify`: Algorithm 1 only, writes jinv.json
   std::string out;
@@ -43,6 +44,7 @@ int run_scenario(const RunOptions& o) {
   ro.backend = o.backend;
   ro.out = o.out;
   ro.video = !o.no_video;
+  ro.windowed_reads = !o.whole_frames;
   ro.identify_only = o.identify_only;
   ro.progress = o.quiet ? nullptr : stderr;
   // SIGINT and SIGTERM stop the run at its next step: torque off, outputs written, exit 130 / 143.
@@ -84,6 +86,8 @@ void add_run_like(CLI::App& app, Run* run, bool identify_only) {
       "--seed", [o](const std::string& v) { o->seed = v; }, "Seed (overrides the scenario's)");
   c->add_option("--set", o->sets, "Override a scenario key: key=value (e.g. filter.particles=2000)");
   if (!identify_only) c->add_flag("--no-video", o->no_video, "Do not write tracking.mp4");
+  c->add_flag("--whole-frames", o->whole_frames,
+              "--hal sim: render every palm frame whole (as with a video), not only the window the tracker searches");
   c->add_option("--hardware", o->backend.hardware, "--hal dynamixel: the hand's hardware file (servos, bus, camera)")->capture_default_str();
   c->add_option("--port", o->backend.overrides.port, "--hal dynamixel: serial port (overrides the hardware file)");
   c->add_option("--baud", o->backend.overrides.baud, "--hal dynamixel: baud rate (overrides the hardware file)");

@@ -236,6 +236,7 @@ RunReport run_experiment(const Scenario& scenario, const RunOptions& o) {
   filter::Rng rng = exploration_rng(sc);
 
   HandLoop loop(hand, *tracker);
+  loop.set_windowed_reads(o.windowed_reads && (!o.video || o.identify_only));
   ProgressPrinter progress(o.progress);
   if (o.progress) loop.add_observer(&progress);
   JinvRecorder jinv(out + "/jinv.json", info, prior.actuators);

@@ -33,13 +33,28 @@ Outcome HandLoop::sense() {
   if (hal::stop_requested())
     return {StageStatus::kStopped, std::string("stopped by ") + hal::stop_signal_name() + ": torque off"};
   // Into the spare sample first: a failed read leaves the last good one as it was.
+  if (windowed_) {
+    if (const cv::Rect window = tracker_.search_region(); !window.empty()) hand_.request_region(window);
+  }
   if (hal::Status st = hand_.read(&next_.reading, &next_.frame); !st.ok()) return {StageStatus::kHandError, st.message};
+  auto track = [&] {
+    const hal::profile::Scope timed(hal::profile::Part::kTrack);
+    next_.track = next_.frame.region.empty() ? tracker_.track(next_.frame.image)
+                                             : tracker_.track_window(next_.frame.image, next_.frame.region);
+  };
+  track();
+  next_.windowed = !next_.frame.region.empty();
+  next_.window_missed = next_.windowed && !next_.track.has_corners;
+  if (next_.window_missed) {
+    // Not in the window: the whole image (what a whole frame would have shown).
+    if (hal::Status st = hand_.read(nullptr, &next_.frame); !st.ok()) return {StageStatus::kHandError, st.message};
+    track();
+  }
   std::swap(now_.reading, next_.reading);
   std::swap(now_.frame, next_.frame);
-  {
-    const hal::profile::Scope timed(hal::profile::Part::kTrack);
-    now_.track = tracker_.track(now_.frame.image);
-  }
+  std::swap(now_.track, next_.track);
+  now_.windowed = next_.windowed;
+  now_.window_missed = next_.window_missed;
   now_.pom.reset();
   if (now_.track.ok()) now_.pom = now_.track.X_CP.translation();
   notify([&](Observer& o) { o.on_sample(now_); });

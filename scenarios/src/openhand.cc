@@ -504,6 +504,7 @@ ExperimentReply OpenHandNode::run_experiment(const ExperimentRequest& req) {
       },
       on_hand ? 0.0 : options_.experiment_speed, options_.camera_hz);
   ro.observers.push_back(&obs);
+  ro.windowed_reads = false;  // the image topic shows whole frames
   try {
     const RunReport rr = scenarios::run_experiment(sc, ro);
     reply.exit_code = rr.exit_code;

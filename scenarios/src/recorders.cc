@@ -224,6 +224,8 @@ void MetricsRecorder::on_sample(const Sample& s) {
   if (aimed_ && s.pom) metrics_->add_step_result(*aimed_, *s.pom);
   aimed_.reset();
   ++frames_;
+  windowed_frames_ += s.windowed;
+  window_misses_ += s.window_missed;
   if (s.pom) {
     if (truth_) pose_errors_.push_back((*s.pom - truth_->pom_in_camera()).norm());
   } else {
@@ -324,7 +326,10 @@ void MetricsRecorder::on_path_end(const FollowResult& r) {
     if (!c.empty()) j["hal_counters"] = c;
   }
   j["tracking"] = {{"frames", frames_}, {"lost_frames", lost_frames_},
-                   {"pose_error_mm", {{"mean", summary_mm(pe, true)["mean"]}, {"max", summary_mm(pe, true)["max"]}}}};
+                   {"pose_error_mm", {{"mean", summary_mm(pe, true)["mean"]}, {"max", summary_mm(pe, true)["max"]}}},
+                   // Frames read as the tracker's window only, and those whose window missed the tag
+                   // (read again whole): the camera's readout, not the tracking's quality.
+                   {"windowed_frames", windowed_frames_}, {"window_misses", window_misses_}};
   all_reached_ = waypoints_ > 0 && reached == waypoints_;
   filter::write_file_atomically(path_, j.dump(2) + "\n");
 }

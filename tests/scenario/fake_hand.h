@@ -35,7 +35,13 @@ class FakeHand : public hal::Hand {
   std::set<int> lost_reads;
   std::function<bool(int)> lost_if;  // or a rule
 
+  // A camera that reads out windows (the twin does): request_region is honoured on the next
+  // read; `window_misses` are the reads (0-based) whose window the tag has left.
+  bool reads_windows = false;
+  std::set<int> window_misses;
+
   // What happened.
+  std::vector<cv::Rect> frame_regions;  // each read's frame: the window read, or empty (whole)
   std::vector<Eigen::Vector3d> writes;  // every goal written
   std::vector<int> writes_before_read;  // how many writes came before each read
   int reads = 0;
@@ -59,15 +65,21 @@ class FakeHand : public hal::Hand {
   hal::Status read(hal::HandReading* r, hal::CameraFrame* frame) override {
     writes_before_read.push_back(static_cast<int>(writes.size()));
     ++reads;
-    r->positions = u;
-    r->efforts = efforts_at ? efforts_at(reads - 1) : efforts;
-    r->stamp = 0.1 * reads;
+    if (r) {
+      r->positions = u;
+      r->efforts = efforts_at ? efforts_at(reads - 1) : efforts;
+      r->stamp = 0.1 * reads;
+    }
     if (frame) {
       frame->image = cv::Mat(camera_.height, camera_.width, CV_8UC3, cv::Scalar(0, 0, 0));
-      frame->stamp = r->stamp;
+      frame->stamp = 0.1 * reads;
+      frame->region = reads_windows ? region_ : cv::Rect();
+      frame_regions.push_back(frame->region);
     }
+    region_ = cv::Rect();
     return {};
   }
+  void request_region(const cv::Rect& region) override { region_ = region; }
   hal::Status write(const Eigen::VectorXd& goals) override {
     if (!active_) return hal::Status::Error(hal::Status::Code::kNotActive, "fake: write while not active");
     writes.push_back(goals);
@@ -78,6 +90,7 @@ class FakeHand : public hal::Hand {
  private:
   hal::CameraIntrinsics camera_;
   bool active_ = false;
+  cv::Rect region_;
 };
 
 // Reports the fake hand's POM, or the tag lost where the script says.
@@ -92,10 +105,26 @@ class FakeTracker : public hal::PomTracker {
       return r;
     }
     r.status = hal::TrackStatus::kOk;
+    r.has_corners = true;
     r.X_CP.translation() = hand_.pom();
     r.X_CT = r.X_CP;
     return r;
   }
+  // The tag where the script has it, and lost in a window it has left (window_misses).
+  hal::TrackResult track_window(const cv::Mat& image, const cv::Rect& window) const override {
+    ++windows_tracked;
+    if (hand_.window_misses.count(hand_.reads - 1)) {
+      hal::TrackResult r;
+      r.status = hal::TrackStatus::kLost;
+      r.reason = "scripted: not in the window " + std::to_string(window.width) + " x " + std::to_string(window.height);
+      return r;
+    }
+    return track(image);
+  }
+  // A fixed window: a tag tracker's box around its last find.
+  cv::Rect search_region() const override { return window; }
+  cv::Rect window = cv::Rect(8, 6, 24, 18);
+  mutable int windows_tracked = 0;
 
  private:
   const FakeHand& hand_;

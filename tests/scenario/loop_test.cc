@@ -213,6 +213,45 @@ TEST(Profile, TimesTheLoopsPartsWhereTheyAreDone) {
   EXPECT_EQ(zero.count(P::kTrack), 0);
 }
 
+// Windowed reads (issue 15): the loop asks the camera for the tracker's window, tracks the
+// window where the camera read one, and reads the whole image again (the same instant on the
+// twin) where the tag has left it; off, and on a camera that reads whole images only, nothing
+// changes. The samples say which frames were windows and which missed.
+TEST(Loop, WindowedReadsAskForTheTrackersWindowAndReadWholeWhereItMisses) {
+  struct Counts : Observer {
+    int samples = 0, windowed = 0, missed = 0, with_pom = 0;
+    void on_sample(const Sample& s) override {
+      ++samples, windowed += s.windowed, missed += s.window_missed, with_pom += s.pom.has_value();
+    }
+  };
+  for (int mode = 0; mode < 3; ++mode) {  // 0: off; 1: on, a whole-image camera; 2: on, a windowing one
+    Rig rig;
+    Counts c;
+    rig.loop.add_observer(&c);
+    rig.loop.set_windowed_reads(mode > 0);
+    rig.hand.reads_windows = mode == 2;
+    rig.hand.window_misses = {4, 10};  // reads: sense 4's first, sense 9's first
+    for (int k = 0; k < 10; ++k) ASSERT_TRUE(rig.loop.sense().ok());
+    EXPECT_EQ(c.samples, 10);
+    EXPECT_EQ(c.with_pom, 10) << "mode " << mode;  // a miss costs a read, not the sample
+    if (mode < 2) {
+      EXPECT_EQ(rig.hand.reads, 10);
+      EXPECT_EQ(c.windowed, 0);
+      EXPECT_EQ(rig.tracker.windows_tracked, 0);
+      for (const cv::Rect& r : rig.hand.frame_regions) EXPECT_TRUE(r.empty());
+      continue;
+    }
+    // Every read a window, but the second of each miss, which is whole.
+    EXPECT_EQ(c.windowed, 10);
+    EXPECT_EQ(c.missed, 2);
+    ASSERT_EQ(rig.hand.reads, 12);
+    EXPECT_EQ(rig.tracker.windows_tracked, 10);
+    for (int read = 0; read < 12; ++read)
+      EXPECT_EQ(rig.hand.frame_regions[read].empty(), read == 5 || read == 11) << "read " << read;
+    EXPECT_EQ(rig.loop.now().frame.region, cv::Rect()) << "the last sample was a miss: its frame is the whole one";
+    EXPECT_TRUE(rig.loop.now().window_missed);
+  }
+}
 
 TEST(Follow, TheExactInverseDrawsTheSquareAndAShortTagLossIsWaitedOut) {
   Rig rig;

@@ -344,5 +344,49 @@ TEST(Renderer, AWindowHasTheWholeFramesPixelsAndBlackAroundThem) {
                std::invalid_argument);
 }
 
+// The tracker on the window it asked for: the same corners as on whole frames; when the tag has
+// left the window it is lost there (nothing is made of the black around it), and the whole
+// frame's search finds it again, as HandLoop's windowed reads do.
+TEST(Tracker, AWindowReadOutGivesTheWholeFramesCorners) {
+  const hal::CameraIntrinsics cam;
+  hal::TrackerSettings ts;
+  ts.tag_id = 3;
+  ts.tag_size = 0.015;
+  const hal::TagTracker windowed(cam, ts), whole(cam, ts);
+  Renderer renderer(5, 2);
+  Eigen::Isometry3d X_CT = Eigen::Isometry3d::Identity();
+  X_CT.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 0.5, 0).normalized()).toRotationMatrix();
+  X_CT.translation() = Eigen::Vector3d(-0.02, -0.012, 0.085);
+  int windows = 0, misses = 0;
+  for (int k = 0; k < 30; ++k) {
+    X_CT.translation() += Eigen::Vector3d(0.0003, 0.0002, 0.0001);
+    if (k == 15) X_CT.translation() = Eigen::Vector3d(0.022, 0.014, 0.09);  // far outside the window
+    const std::vector<Drawable> scene = printed_tag(X_CT, 0.015, 3, 0.022);
+    const cv::Mat full = renderer.render(scene, Eigen::Isometry3d::Identity(), cam);
+    const hal::TrackResult b = whole.track(full);
+    ASSERT_TRUE(b.ok()) << "frame " << k << ": " << b.reason;
+    const cv::Rect w = windowed.search_region();
+    ASSERT_EQ(w.empty(), k == 0) << "frame " << k;  // a window from the first find on
+    hal::TrackResult a;
+    if (!w.empty()) {
+      ++windows;
+      a = windowed.track_window(renderer.render(scene, Eigen::Isometry3d::Identity(), cam, {}, w), w);
+      if (k == 15) {
+        EXPECT_EQ(a.status, hal::TrackStatus::kLost);
+        EXPECT_FALSE(a.has_corners);
+        EXPECT_NE(a.reason.find("window"), std::string::npos) << a.reason;
+        ++misses;
+      }
+    }
+    if (w.empty() || !a.has_corners) a = windowed.track(full);
+    ASSERT_TRUE(a.ok()) << "frame " << k << ": " << a.reason;
+    for (int i = 0; i < 4; ++i)
+      EXPECT_LT((a.corners[i] - b.corners[i]).norm(), 0.02) << "frame " << k << ", corner " << i;
+    EXPECT_LT((a.X_CP.translation() - b.X_CP.translation()).norm(), 5e-6) << "frame " << k;
+  }
+  EXPECT_EQ(windows, 29);
+  EXPECT_EQ(misses, 1);
+}
+
 }  // namespace
 }  // namespace ijpf::sim

@@ -44,6 +44,10 @@ struct HandReading {
 struct CameraFrame {
   cv::Mat image;       // BGR
   double stamp = 0.0;  // s, same clock as the reading
+  // The window of the image that was read out (px), where the backend was asked for one and
+  // could read a window only (Hand::request_region); the pixels outside it are black, not seen.
+  // Empty: the whole image was read.
+  cv::Rect region;
 };
 
 class Hand {
@@ -59,6 +63,11 @@ class Hand {
   virtual Status deactivate() = 0;  // torque off; safe to call twice
   // The present actuator positions and, if `frame` is given, the latest camera frame.
   virtual Status read(HandReading* reading, CameraFrame* frame) = 0;
+  // A hint for the next read's frame only: its consumer needs no more than `region` (px) of the
+  // image. A backend that can read out a window (the twin renders one) may return just that
+  // window and say so in CameraFrame::region; one that cannot ignores the hint and reads the
+  // whole image. Empty: the whole image.
+  virtual void request_region(const cv::Rect& region) { (void)region; }
   // Actuator goals (servo rad), clamped by the backend to its limits; the backend moves toward
   // them for one control period.
   virtual Status write(const Eigen::VectorXd& goals) = 0;

@@ -43,9 +43,12 @@ struct TrackerSettings {
   bool refine_corners = true;
   // Search a region around where the tag was last found (its corners' bounding box grown by
   // `search_margin` tag widths on every side) before the whole frame; the whole frame whenever
-  // the region does not give the tag. Off: every frame is searched whole.
+  // the region does not give the tag. Off: every frame is searched whole. Half a tag width: in
+  // the eight Table II scenarios (training seeds 1 to 5) the tag never moved out of it between
+  // two frames (21,266 frames), and the region is about a quarter of the frame where one tag
+  // width made it two thirds (what the twin renders when it renders the region only).
   bool search_near_last = true;
-  double search_margin = 1.0;
+  double search_margin = 0.5;
   // AprilTag detector: decimation of the quad search (1 = full resolution), threads.
   float quad_decimate = 1.0f;
   float quad_sigma = 0.8f;  // px, Gaussian blur before the quad search (against pixel noise)
@@ -92,6 +95,16 @@ class PomTracker {
  public:
   virtual ~PomTracker() = default;
   virtual TrackResult track(const cv::Mat& image) const = 0;
+  // An image read out in a window only (CameraFrame::region; empty: the whole image): the tag is
+  // looked for inside the window alone, never in the black around it.
+  virtual TrackResult track_window(const cv::Mat& image, const cv::Rect& window) const {
+    (void)window;
+    return track(image);
+  }
+  // The window of the next image that the next track() searches first and that gives its result
+  // whenever the tag is found in it (the rest of the image is searched only when it is not), so a
+  // camera may read out just this window; empty: the whole image is needed.
+  virtual cv::Rect search_region() const { return {}; }
 };
 
 class TagTracker : public PomTracker {
@@ -106,6 +119,10 @@ class TagTracker : public PomTracker {
   // tag was found for the next frame's search (search_near_last): one tracker per camera
   // stream, called from one thread at a time.
   TrackResult track(const cv::Mat& image) const override;
+  TrackResult track_window(const cv::Mat& image, const cv::Rect& window) const override;
+  // The region around the last find (search_near_last), as track() will search it; empty
+  // before the first find, after a frame without the tag, and with search_near_last off.
+  cv::Rect search_region() const override;
 
   const CameraIntrinsics& camera() const;
   const TrackerSettings& settings() const;

@@ -34,6 +34,10 @@ struct RunOptions {
   std::FILE* progress = stderr;  // null: quiet
   std::vector<Observer*> observers;  // more observers of the loop (called after the recorders)
   bool search_near_last = true;      // the tracker searches around its last find first (TrackerSettings)
+  // The loop asks the camera for the tracker's search window only (HandLoop::set_windowed_reads:
+  // the twin then renders just that window). Off whenever a video is written; an observer in
+  // `observers` that shows or records the image must set it false.
+  bool windowed_reads = true;
 };
 
 struct RunReport {

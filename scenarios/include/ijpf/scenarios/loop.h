@@ -49,6 +49,9 @@ struct Sample {
   hal::CameraFrame frame;
   hal::TrackResult track;
   std::optional<Eigen::Vector3d> pom;  // m, camera frame; empty when the tag was not tracked
+  // Windowed reads (HandLoop::set_windowed_reads): the camera read the tracker's window only;
+  // and the tag was not in it, so the whole image was read again (`frame` is that one).
+  bool windowed = false, window_missed = false;
 };
 
 // One exploratory move of identification, as the observers see it.
@@ -148,6 +151,12 @@ class HandLoop {
  public:
   HandLoop(hal::Hand& hand, const hal::PomTracker& tracker) : hand_(hand), tracker_(tracker) {}
   void add_observer(Observer* observer) { observers_.push_back(observer); }
+  // Windowed reads: each sense() asks the hand for the tracker's search region only
+  // (Hand::request_region), and where the tag is not in the window it reads the whole image
+  // again (on the twin: the same instant, rendered whole) and tracks that: the same POM as whole
+  // frames give, at the cost of the pixels the tracker looks at. Off by default: observers that
+  // show or record the image (a video, a ROS image topic) need whole frames.
+  void set_windowed_reads(bool on) { windowed_ = on; }
 
   // Reads the hand and its camera and tracks the POM; tells the observers. A read failure or a
   // stop request comes back as the outcome (and nothing is sampled).
@@ -167,6 +176,7 @@ class HandLoop {
   const hal::PomTracker& tracker_;
   std::vector<Observer*> observers_;
   Sample now_, next_;
+  bool windowed_ = false;
 };
 
 struct IdentifySettings {

@@ -132,7 +132,7 @@ class MetricsRecorder : public Observer {
   RunInfo info_;
   const GroundTruth* truth_;
   double start_;  // steady clock, s
-  int frames_ = 0, lost_frames_ = 0;
+  int frames_ = 0, lost_frames_ = 0, windowed_frames_ = 0, window_misses_ = 0;
   std::vector<double> pose_errors_;
   double stamp_ = 0;
   nlohmann::json identification_;

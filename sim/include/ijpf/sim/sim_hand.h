@@ -51,6 +51,9 @@ class SimHand : public hal::Hand {
   hal::Status activate() override;
   hal::Status deactivate() override;
   hal::Status read(hal::HandReading* reading, hal::CameraFrame* frame) override;
+  // The twin renders just the window (the next frame's only): the cost of rendering scales with
+  // the pixels drawn.
+  void request_region(const cv::Rect& region) override { region_ = region; }
   hal::Status write(const Eigen::VectorXd& goals) override;
 
   // write() in two parts, for a driver that paces the twin itself (the twin server): the goals
@@ -82,6 +85,7 @@ class SimHand : public hal::Hand {
   Eigen::VectorXd grasp_goals_;
   std::vector<long long> written_counts_;  // the last goal each servo was given, whole counts (encoder frame)
   bool active_ = false;
+  cv::Rect region_;  // the next frame's window; empty: the whole image
 };
 
 }  // namespace ijpf::sim
