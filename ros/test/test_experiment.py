@@ -73,10 +73,11 @@ class Experiment(unittest.TestCase):
         with open(os.path.join(out, 'ros-heart', 'metrics.json')) as f:
             self.assertEqual(json.load(f), ros_metrics)
 
-        # `ijpf run`, the same scenario and seed.
+        # `ijpf run`, the same scenario and seed, with whole frames as the node reads them (its
+        # image topic shows them; without a video `ijpf run` would render the tracker's window only).
         cli_out = os.path.join(out, 'cli-heart')
         subprocess.run([ijpf, 'run', os.path.join(root, 'scenarios', 'heart_small.yaml'), '--seed', '1',
-                        '--no-video', '--out', cli_out], check=True, timeout=300)
+                        '--no-video', '--whole-frames', '--out', cli_out], check=True, timeout=300)
         with open(os.path.join(cli_out, 'metrics.json')) as f:
             cli_metrics = json.load(f)
         self.assertEqual(without_timing(ros_metrics), without_timing(cli_metrics))
