@@ -52,6 +52,31 @@ TEST(Renderer, ProjectsLikeThePinholeModel) {
   }
 }
 
+// Back faces are culled, so every face of every mesh must be wound to face out: seen from
+// outside along each axis, each side of a box, a cylinder and a sphere shows the shape's colour
+// at its middle (a face wound inward would be culled and show the background through the shape).
+TEST(Renderer, EverySideOfEveryShapeIsSeenFromOutside) {
+  const hal::CameraIntrinsics cam;
+  Renderer renderer(1, 2);
+  for (const Drawable::Kind kind : {Drawable::Kind::kBox, Drawable::Kind::kCylinder, Drawable::Kind::kSphere}) {
+    Drawable d;
+    d.kind = kind;
+    d.size = kind == Drawable::Kind::kBox ? Eigen::Vector3d(0.02, 0.03, 0.04) : Eigen::Vector3d(0.015, 0.015, 0.04);
+    d.rgb = Eigen::Vector3f(0.9f, 0.2f, 0.2f);
+    for (int axis = 0; axis < 3; ++axis)
+      for (const double side : {-1.0, 1.0}) {
+        Eigen::Vector3d eye = Eigen::Vector3d::Zero();
+        eye[axis] = 0.12 * side;
+        const Eigen::Vector3d up = axis == 2 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
+        const cv::Mat img = renderer.render({d}, look_at(eye, Eigen::Vector3d::Zero(), up), cam);
+        const cv::Vec3b centre = img.at<cv::Vec3b>(cam.height / 2, cam.width / 2);
+        // Lit red (BGR), against the grey-blue background.
+        EXPECT_GT(centre[2], 2 * centre[0]) << "kind " << static_cast<int>(kind) << ", seen from axis " << axis
+                                            << " side " << side << ": " << centre;
+      }
+  }
+}
+
 // Random tag poses in the working volume: 60 to 150 mm in front of the camera, anywhere the whole
 // tag is in view, tilted up to 35 degrees. Returns the camera-frame pose of the tag.
 Eigen::Isometry3d random_tag_pose(std::mt19937_64& gen, const hal::CameraIntrinsics& cam,
