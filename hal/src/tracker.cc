@@ -241,12 +241,16 @@ TrackResult TagTracker::track_window(const cv::Mat& image, const cv::Rect& windo
                                 std::to_string(window.y) + ") has fewer than 16 x 16 pixels in the image");
   m.padded.create(image.rows + 1, image.cols, CV_8UC1);
   cv::Mat grey = m.padded.rowRange(0, image.rows);
-  {
-    cv::Mat dst = grey(readable);
-    if (image.type() == CV_8UC1) image(readable).copyTo(dst);
-    else cv::cvtColor(image(readable), dst, cv::COLOR_BGR2GRAY);
-    CV_Assert(dst.data == grey.data + readable.y * grey.step[0] + readable.x);  // written in place
-  }
+  // Grey from the frame's pixels; again for the region before the whole image is searched where
+  // the region did not give the tag: AprilTag blurs the image it is given in place (its
+  // quad_sigma, at full resolution), and the region would be searched blurred twice.
+  auto make_grey = [&](const cv::Rect& part) {
+    cv::Mat dst = grey(part);
+    if (image.type() == CV_8UC1) image(part).copyTo(dst);
+    else cv::cvtColor(image(part), dst, cv::COLOR_BGR2GRAY);
+    CV_Assert(dst.data == grey.data + part.y * grey.step[0] + part.x);  // written in place
+  };
+  make_grey(readable);
 
   // AprilTag on a region of the grey image (Debian's libapriltag exports no image constructor:
   // the region of our buffer is wrapped), the tag's best detection kept, its corners in the
@@ -274,11 +278,32 @@ TrackResult TagTracker::track_window(const cv::Mat& image, const cv::Rect& windo
       if (best == nullptr || d->decision_margin > best->decision_margin) best = d;
     }
   };
+  // A tag found in the region counts only when it lies well inside it: the white ring round its
+  // black square and what the corner refinement samples beyond the square's edges (a cell and a
+  // pixel or two) within the region, but for sides where the region meets the image's edge. A tag
+  // that the region's edge cuts gives poorer corners there than in the whole image (AprilTag's
+  // edge refinement and ours run out of pixels), so the whole image decides; on a window read
+  // out, the tag is then lost in the window, and the loop reads the whole image.
+  auto well_inside = [&](const apriltag_detection_t* d, const cv::Rect& region) {
+    double side = 0;
+    for (int i = 0; i < 4; ++i) side += std::hypot(d->p[i][0] - d->p[(i + 1) % 4][0], d->p[i][1] - d->p[(i + 1) % 4][1]) / 4;
+    const double e = 1.25 * side / 8 + 2;  // px: the ring's cell, the refinement's reach and bilinear's pixel
+    for (int i = 0; i < 4; ++i) {
+      const double x = d->p[i][0], y = d->p[i][1];  // region pixels
+      if (region.x > 0 && x - e < 0) return false;
+      if (region.y > 0 && y - e < 0) return false;
+      if (region.x + region.width < grey.cols && x + e > region.width) return false;
+      if (region.y + region.height < grey.rows && y + e > region.height) return false;
+    }
+    return true;
+  };
   cv::Rect region = search_region() & readable;
   if (region.width < 16 || region.height < 16) region = cv::Rect();
   if (!region.empty()) {
     detect(region);
+    if (best != nullptr && !well_inside(best, region)) best = nullptr;
     r.found_near_last = best != nullptr;
+    if (best == nullptr) make_grey(region);
   }
   if (best == nullptr && region != readable) detect(readable);
   m.last.reset();

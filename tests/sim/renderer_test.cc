@@ -311,6 +311,36 @@ TEST(Tracker, SearchNearTheLastFindGivesTheWholeFramesPose) {
   EXPECT_EQ(near_finds, 36);  // every frame but the first, the jump, the hidden one and the next
 }
 
+// A tag that the search region's edge cuts through its white ring (its black square still inside)
+// is not taken from the region, where AprilTag's and the tracker's edge fits run out of pixels:
+// the whole image gives it, exactly as a tracker without the region search finds it.
+TEST(Tracker, ATagCutByTheSearchRegionsEdgeIsTakenFromTheWholeImage) {
+  const hal::CameraIntrinsics cam;
+  hal::TrackerSettings near, whole;
+  near.tag_id = whole.tag_id = 3;
+  near.tag_size = whole.tag_size = 0.015;
+  whole.search_near_last = false;
+  Renderer renderer(5, 2);
+  Eigen::Isometry3d X_CT = Eigen::Isometry3d::Identity();
+  X_CT.translation() = Eigen::Vector3d(-0.01, 0.0, 0.085);
+  // The tag's black square is 87 px across here, the region's margin half of that: moved by 0.45
+  // of a tag width, the square's edge is a few pixels inside the region, its white ring across it.
+  for (const double shift : {0.40, 0.45, 0.48}) {
+    const hal::TagTracker near_tracker(cam, near), whole_tracker(cam, whole);
+    ASSERT_TRUE(near_tracker.track(renderer.render(printed_tag(X_CT, 0.015, 3, 0.022), Eigen::Isometry3d::Identity(), cam)).ok());
+    Eigen::Isometry3d moved = X_CT;
+    moved.translation().x() += shift * 0.015;
+    const cv::Mat img = renderer.render(printed_tag(moved, 0.015, 3, 0.022), Eigen::Isometry3d::Identity(), cam);
+    const hal::TrackResult a = near_tracker.track(img), b = whole_tracker.track(img);
+    ASSERT_TRUE(b.ok()) << b.reason;
+    ASSERT_TRUE(a.ok()) << "shift " << shift << ": " << a.reason;
+    EXPECT_FALSE(a.found_near_last) << "shift " << shift;
+    // The same pixels searched the same way: the same corners (the region's search blurred its
+    // pixels in place, and they are made again before the whole image is searched).
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(a.corners[i], b.corners[i]) << "shift " << shift << ", corner " << i;
+  }
+}
+
 // A window read out (issue 15): the twin renders just the tracker's region, with the projection
 // shifted by whole pixels. Its pixels are the whole frame's but for round-off (llvmpipe snaps
 // the shifted window coordinates to its subpixel grid and interpolates from them), the blur is

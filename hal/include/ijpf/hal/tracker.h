@@ -43,10 +43,11 @@ struct TrackerSettings {
   bool refine_corners = true;
   // Search a region around where the tag was last found (its corners' bounding box grown by
   // `search_margin` tag widths on every side) before the whole frame; the whole frame whenever
-  // the region does not give the tag. Off: every frame is searched whole. Half a tag width: in
-  // the eight Table II scenarios (training seeds 1 to 5) the tag never moved out of it between
-  // two frames (21,266 frames), and the region is about a quarter of the frame where one tag
-  // width made it two thirds (what the twin renders when it renders the region only).
+  // the region does not give the tag well inside it (its white ring and the corner refinement's
+  // reach clear of the region's edges). Off: every frame is searched whole. Half a tag width: in
+  // the eight Table II scenarios (training seeds 1 to 5) the tag left it or came near its edge
+  // between two frames 3 times in 21,157 frames, and the region is about a quarter of the frame
+  // where one tag width made it two thirds (what the twin renders when it renders the region only).
   bool search_near_last = true;
   double search_margin = 0.5;
   // AprilTag detector: decimation of the quad search (1 = full resolution), threads.
