@@ -6,6 +6,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <utility>
 
 #include "ijpf/hal/tracker.h"
 #include "ijpf/sim/renderer.h"
@@ -262,16 +263,23 @@ TEST(Tracker, FlipMidpointForPositionOnlyCallers) {
   EXPECT_EQ(r.rotation_uncertainty, 0.0);
 }
 
+// Tracker settings for tag 3, 15 mm: searching around the last find first, and whole images only.
+std::pair<hal::TrackerSettings, hal::TrackerSettings> near_and_whole() {
+  hal::TrackerSettings near;
+  near.tag_id = 3;
+  near.tag_size = 0.015;
+  hal::TrackerSettings whole = near;
+  whole.search_near_last = false;
+  return {near, whole};
+}
+
 // Issue 15: the search around the last find. A tag moving 0.3 mm a frame, as the POM does in a
 // control step, is found in the region around its last find, at the pose the whole frame's search
 // gives (to a thousandth of a pixel); after a jump across the image, or a frame without the tag, the whole frame is searched
 // and the tag found there.
 TEST(Tracker, SearchNearTheLastFindGivesTheWholeFramesPose) {
   const hal::CameraIntrinsics cam;
-  hal::TrackerSettings near, whole;
-  near.tag_id = whole.tag_id = 3;
-  near.tag_size = whole.tag_size = 0.015;
-  whole.search_near_last = false;
+  const auto [near, whole] = near_and_whole();
   const hal::TagTracker near_tracker(cam, near), whole_tracker(cam, whole);
   Renderer renderer(5, 2);
   ImageEffects fx;
@@ -316,10 +324,7 @@ TEST(Tracker, SearchNearTheLastFindGivesTheWholeFramesPose) {
 // the whole image gives it, exactly as a tracker without the region search finds it.
 TEST(Tracker, ATagCutByTheSearchRegionsEdgeIsTakenFromTheWholeImage) {
   const hal::CameraIntrinsics cam;
-  hal::TrackerSettings near, whole;
-  near.tag_id = whole.tag_id = 3;
-  near.tag_size = whole.tag_size = 0.015;
-  whole.search_near_last = false;
+  const auto [near, whole] = near_and_whole();
   Renderer renderer(5, 2);
   Eigen::Isometry3d X_CT = Eigen::Isometry3d::Identity();
   X_CT.translation() = Eigen::Vector3d(-0.01, 0.0, 0.085);
