@@ -226,9 +226,6 @@ TrackResult TagTracker::track_window(const cv::Mat& image, const cv::Rect& windo
     throw std::invalid_argument("tracker: image is " + std::to_string(image.cols) + " x " +
                                 std::to_string(image.rows) + ", the camera " +
                                 std::to_string(m.camera.width) + " x " + std::to_string(m.camera.height));
-  // The grey image in a buffer one row longer than the image: AprilTag copies a region of it
-  // as height x stride bytes from the region's first pixel, which for a region on the bottom
-  // edge runs up to a row past the image (AddressSanitizer found it); the spare row takes that.
   if (image.type() != CV_8UC1 && image.type() != CV_8UC3)
     throw std::invalid_argument("tracker: image must be 8-bit grey or BGR");
   const cv::Rect whole(0, 0, image.cols, image.rows);
@@ -239,6 +236,9 @@ TrackResult TagTracker::track_window(const cv::Mat& image, const cv::Rect& windo
     throw std::invalid_argument("tracker: the window read out (" + std::to_string(window.width) + " x " +
                                 std::to_string(window.height) + " at " + std::to_string(window.x) + ", " +
                                 std::to_string(window.y) + ") has fewer than 16 x 16 pixels in the image");
+  // The grey image in a buffer one row longer than the image: AprilTag copies a region of it
+  // as height x stride bytes from the region's first pixel, which for a region on the bottom
+  // edge runs up to a row past the image (AddressSanitizer found it); the spare row takes that.
   m.padded.create(image.rows + 1, image.cols, CV_8UC1);
   cv::Mat grey = m.padded.rowRange(0, image.rows);
   // Grey from the frame's pixels; again for the region before the whole image is searched where

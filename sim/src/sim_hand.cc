@@ -69,13 +69,12 @@ Status SimHand::read(hal::HandReading* reading, hal::CameraFrame* frame) {
   }
   if (frame) {
     const hal::profile::Scope timed(hal::profile::Part::kPalmRender);
-    const cv::Rect region = region_ & cv::Rect(0, 0, settings_.camera.width, settings_.camera.height);
+    const cv::Rect image(0, 0, settings_.camera.width, settings_.camera.height);
+    const cv::Rect region = region_ & image;
     region_ = cv::Rect();
     frame->region = region;
-    frame->image = region.empty() ? renderer_->render(twin_scene(*world_, false), palm_camera_pose(*world_),
-                                                      settings_.camera, settings_.image)
-                                  : renderer_->render(twin_scene(*world_, false), palm_camera_pose(*world_),
-                                                      settings_.camera, settings_.image, region);
+    frame->image = renderer_->render(twin_scene(*world_, false), palm_camera_pose(*world_), settings_.camera,
+                                     settings_.image, region.empty() ? image : region);
     frame->stamp = world_->time();
   }
   return Status::Ok();
