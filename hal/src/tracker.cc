@@ -110,6 +110,13 @@ double bilinear(const cv::Mat& grey, const cv::Rect& seen, double x, double y) {
 // and both rings are a cell wide); a line through those points per edge, and the corners are
 // where neighbouring lines meet. On a rendered tag this cuts the corner error about in half.
 // Leaves a corner as it was where an edge gives too few points.
+//
+// Each normal's profile runs from -0.6 to +0.6 cell in 0.1 px steps. The levels come from its
+// outer parts (beyond 0.3 cell each side); the crossing taken is the one nearest the current edge
+// estimate (t = 0). The inner samples are read only as far out from t = 0 as that search needs:
+// the result is the one of reading them all (the nearest crossing, the first on a tie), at about
+// half the samples, as the crossing lies within a few tenths of a pixel of AprilTag's edge.
+// `profile` holds the samples, NaN where not read.
 void refine_corners(const cv::Mat& grey, const cv::Rect& seen, std::vector<cv::Point2d>* corners,
                     std::vector<double>* profile) {
   std::vector<cv::Point2d>& p = *corners;
@@ -118,6 +125,21 @@ void refine_corners(const cv::Mat& grey, const cv::Rect& seen, std::vector<cv::P
   for (int i = 0; i < 4; ++i) side += cv::norm(p[i] - p[(i + 1) % 4]) / 4;
   const double cell = side / 8;
   if (cell < 3) return;  // too small to sample inside one cell
+  // The profile's sample offsets (accumulated in steps, as they always were) and its two levels'
+  // parts, by the offset's nominal value -reach + i step.
+  const double step = 0.1, reach = 0.6 * cell;
+  std::vector<double> offsets;
+  for (double t = -reach; t <= reach + 1e-9; t += step) offsets.push_back(t);
+  const int m = static_cast<int>(offsets.size());
+  auto nominal = [&](double i) { return -reach + i * step; };
+  auto outer = [&](int i) { return nominal(i) < -0.3 * cell || nominal(i) > 0.3 * cell; };
+  // The pair (i, i + 1) whose span holds t = 0, and the least |t| a crossing in pair i can have.
+  int centre_pair = 0;
+  while (centre_pair + 2 < m && nominal(centre_pair + 1) <= 0) ++centre_pair;
+  auto least = [&](int i) {
+    const double lo = nominal(i), hi = nominal(i + 1);
+    return lo <= 0 && hi >= 0 ? 0.0 : std::min(std::abs(lo), std::abs(hi));
+  };
   std::array<cv::Vec4d, 4> lines;  // (dx, dy, x0, y0)
   for (int e = 0; e < 4; ++e) {
     const cv::Point2d a = p[e], b = p[(e + 1) % 4];
@@ -128,35 +150,52 @@ void refine_corners(const cv::Mat& grey, const cv::Rect& seen, std::vector<cv::P
     const int samples = std::max(8, static_cast<int>(cv::norm(b - a) / 1.5));
     for (int k = 0; k < samples; ++k) {
       const cv::Point2d base = a + (b - a) * (0.2 + 0.6 * (k + 0.5) / samples);
-      const double step = 0.1, reach = 0.6 * cell;
       std::vector<double>& prof = *profile;
-      prof.clear();
-      for (double t = -reach; t <= reach + 1e-9; t += step) {
-        const cv::Point2d q = base + n * t;
-        prof.push_back(bilinear(grey, seen, q.x, q.y));
-      }
-      const int m = static_cast<int>(prof.size());
+      prof.assign(m, NAN);
+      auto sample = [&](int i) {
+        if (std::isnan(prof[i])) {
+          const cv::Point2d q = base + n * offsets[i];
+          prof[i] = bilinear(grey, seen, q.x, q.y);
+        }
+        return prof[i];
+      };
+      // The outer parts, the first and last samples among them. Every sample lies on the segment
+      // between those two (each coordinate is monotonic in the offset, rounding included), and
+      // what was read is a rectangle: where both ends were read, so was every sample between.
       double black = 0, white = 0;
       int nb = 0, nw = 0;
       bool valid = true;
-      for (int i = 0; i < m; ++i) {
-        const double t = -reach + i * step;
-        if (std::isnan(prof[i])) valid = false;
-        if (t < -0.3 * cell) black += prof[i], ++nb;
-        if (t > 0.3 * cell) white += prof[i], ++nw;
+      for (int i = 0; i < m && valid; ++i) {
+        if (!outer(i)) continue;
+        if (std::isnan(sample(i))) valid = false;
+        if (nominal(i) < -0.3 * cell) black += prof[i], ++nb;
+        if (nominal(i) > 0.3 * cell) white += prof[i], ++nw;
       }
       if (!valid || nb == 0 || nw == 0) continue;
       black /= nb;
       white /= nw;
       if (white - black < 20) continue;
       const double mid = 0.5 * (black + white);
-      // The crossing nearest to the current edge estimate (t = 0).
+      // The crossing nearest to the current edge estimate (t = 0), the first on a tie: pairs
+      // taken outward from t = 0, until the next could only hold a crossing farther out.
       double best = NAN;
-      for (int i = 0; i + 1 < m; ++i)
-        if ((prof[i] - mid) * (prof[i + 1] - mid) <= 0 && prof[i] != prof[i + 1]) {
-          const double t = -reach + (i + (mid - prof[i]) / (prof[i + 1] - prof[i])) * step;
-          if (std::isnan(best) || std::abs(t) < std::abs(best)) best = t;
+      int best_pair = m;
+      int left = centre_pair, right = centre_pair + 1;
+      while (left >= 0 || right + 1 < m) {
+        const bool take_left = right + 1 >= m || (left >= 0 && least(left) <= least(right));
+        const int i = take_left ? left-- : right++;
+        if (!std::isnan(best) && least(i) > std::abs(best) + 1e-9) {
+          if (take_left) left = -1;  // every pair farther out on this side is farther still
+          else right = m;
+          continue;
         }
+        const double p0 = sample(i), p1 = sample(i + 1);
+        if ((p0 - mid) * (p1 - mid) <= 0 && p0 != p1) {
+          const double t = -reach + (i + (mid - p0) / (p1 - p0)) * step;
+          if (std::isnan(best) || std::abs(t) < std::abs(best) || (std::abs(t) == std::abs(best) && i < best_pair))
+            best = t, best_pair = i;
+        }
+      }
       if (!std::isnan(best)) edge.push_back(base + n * best);
     }
     if (edge.size() < 6) return;
