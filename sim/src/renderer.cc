@@ -177,6 +177,7 @@ void multiply(const Eigen::Isometry3d& X) {
 struct Renderer::Impl {
   OSMesaContext context = nullptr;
   std::vector<uint8_t> buffer;
+  cv::Mat reduced;  // the buffer at the camera's resolution, RGBA, kept between frames
   int supersampling = 2;
   filter::Rng rng;
   std::vector<float> noise;
@@ -393,11 +394,16 @@ cv::Mat Renderer::Impl::render(const std::vector<Drawable>& scene, const Eigen::
   }
   glFinish();  // the pixels reach the buffer only here
 
-  cv::Mat rgba(H, W, CV_8UC4, m.buffer.data()), bgr;
-  cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
-  cv::Mat small;
-  if (ss > 1) cv::resize(bgr, small, drawn.size(), 0, 0, cv::INTER_AREA);
-  else small = bgr;
+  // Down to the camera's pixels, then to BGR: the area average is per channel, so averaging the
+  // RGBA buffer and dropping alpha after gives the same bytes as converting first, on a quarter
+  // of the pixels (at 2 x supersampling).
+  cv::Mat rgba(H, W, CV_8UC4, m.buffer.data()), small;
+  if (ss > 1) {
+    cv::resize(rgba, m.reduced, drawn.size(), 0, 0, cv::INTER_AREA);
+    cv::cvtColor(m.reduced, small, cv::COLOR_RGBA2BGR);
+  } else {
+    cv::cvtColor(rgba, small, cv::COLOR_RGBA2BGR);
+  }
   if (fx.blur_sigma > 0) cv::GaussianBlur(small, small, cv::Size(0, 0), fx.blur_sigma);
   cv::Mat out;
   if (whole) {
