@@ -9,6 +9,8 @@
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <BulletDynamics/Featherstone/btMultiBodyMLCPConstraintSolver.h>
+#include <BulletDynamics/MLCPSolvers/btDantzigSolver.h>
 #include <btBulletDynamicsCommon.h>
 
 #include <Eigen/Eigenvalues>
@@ -88,6 +90,7 @@ struct HandWorld::Impl {
   std::unique_ptr<btDefaultCollisionConfiguration> config;
   std::unique_ptr<btCollisionDispatcher> dispatcher;
   std::unique_ptr<btDbvtBroadphase> broadphase;
+  std::unique_ptr<btDantzigSolver> dantzig;
   std::unique_ptr<btMultiBodyConstraintSolver> solver;
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
   std::unique_ptr<btMultiBody> body;
@@ -161,7 +164,14 @@ HandWorld::HandWorld(const HandModel& model, const WorldSettings& s)
   m.config = std::make_unique<btDefaultCollisionConfiguration>();
   m.dispatcher = std::make_unique<btCollisionDispatcher>(m.config.get());
   m.broadphase = std::make_unique<btDbvtBroadphase>();
-  m.solver = std::make_unique<btMultiBodyConstraintSolver>();
+  if (s.solver == "mlcp") {
+    m.dantzig = std::make_unique<btDantzigSolver>();
+    m.solver = std::make_unique<btMultiBodyMLCPConstraintSolver>(m.dantzig.get());
+  } else if (s.solver == "si") {
+    m.solver = std::make_unique<btMultiBodyConstraintSolver>();
+  } else {
+    throw std::invalid_argument("solver must be si or mlcp, got " + s.solver);
+  }
   m.world = std::make_unique<btMultiBodyDynamicsWorld>(m.dispatcher.get(), m.broadphase.get(),
                                                        m.solver.get(), m.config.get());
   m.world->setGravity(bt(s.gravity_P));

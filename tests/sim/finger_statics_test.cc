@@ -242,5 +242,21 @@ TEST(FingerStatics, AServoZeroOffsetIsASlackAngleShift) {
                std::invalid_argument);
 }
 
+// The contact solver is named, not guessed: only Bullet's sequential impulses ("si", the twin's)
+// and its MLCP solver ("mlcp", kept for comparison) are known.
+TEST(FingerStatics, AnUnknownContactSolverIsRefused) {
+  const HandModel model = load_hand_model(kUrdf);
+  for (const char* name : {"", "SI", "pgs"}) {
+    WorldSettings s;
+    s.solver = name;
+    EXPECT_THROW(HandWorld(model, s), std::invalid_argument) << name;
+  }
+  for (const char* name : {"si", "mlcp"}) {
+    WorldSettings s;
+    s.solver = name;
+    EXPECT_NO_THROW(HandWorld(model, s)) << name;
+  }
+}
+
 }  // namespace
 }  // namespace ijpf::sim

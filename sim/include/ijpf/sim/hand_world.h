@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "ijpf/sim/hand_model.h"
@@ -42,6 +43,12 @@ struct WorldSettings {
   // velocity change of an iteration is below this (Bullet's least-squares residual threshold,
   // (m/s)^2); 0 runs every iteration.
   double residual_threshold = 0.0;
+  // The contact solver: "si", Bullet's sequential impulses (the twin's), or "mlcp", Bullet's
+  // mixed LCP solver with Dantzig's method, for measurement only (`ijpf bench twin --solver`). It is
+  // 1.5 to 2.4 times as fast, but it solves a different contact model: Bullet's multibody MLCP
+  // leaves out the torsional (spinning) friction rows and bounds friction by a box, not a cone.
+  // Its Jacobians are 15% (at most 42%) from the converged solve, where these settings are 2.2%.
+  std::string solver = "si";
   // m/s^2 in the palm frame. The default mounting is palm up, as on the paper's hand: the camera
   // in the palm looks up at the tag on the object's lower face, gravity pulls toward the palm.
   // Turned over: (0, 0, +9.81). Zero for statics in free air.
