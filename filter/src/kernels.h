@@ -74,6 +74,12 @@ struct Kernels {
   std::size_t (*row_metropolis)(double* rho, std::size_t stride, int dims, const double* L,
                                 const float* z, const double* uniform, const double* U,
                                 const double* mu, std::size_t n, double* logtarget);
+
+  // The forgetting's reweight of one row of D entries (a filter that forgets, issue 19):
+  // lw[i] += k * sum_j x_j (sum_l Q[j * D + l] x_l - b2[j]), x_j = rho[j * stride + i], summed
+  // in that order (Q row-major D x D, b2 twice the row's past linear statistic).
+  void (*forget_reweight)(const double* rho, std::size_t stride, int dims, const double* Q, const double* b2,
+                          double k, std::size_t n, double* lw);
 };
 
 // The best kernels this CPU runs; IJPF_SIMD=generic|avx2|avx512 forces one (for comparisons).

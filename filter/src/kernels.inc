@@ -423,6 +423,50 @@ void row_logtarget(const double* rho, std::size_t stride, int dims, const double
     row_logtarget_d<6>(rho, stride, U, mu, n, out);
 }
 
+// The forgetting's log weight ratio of one row: lw[i] += k * sum_j x_j (sum_l Q_jl x_l - b2_j),
+// summed in that order. Eight particles at a time in vector registers, the tail by the same code
+// on zero-padded lanes (their results are not stored).
+template <int D>
+void forget_reweight_d(const double* __restrict rho, std::size_t stride, const double* Q, const double* b2, double k,
+                       std::size_t n, double* __restrict lw) {
+  double Ql[D * D], bl[D];
+  for (int j = 0; j < D * D; ++j) Ql[j] = Q[j];
+  for (int j = 0; j < D; ++j) bl[j] = b2[j];
+  for (std::size_t i = 0; i < n; i += 8) {
+    v8d x[D], w;
+    const bool full = i + 8 <= n;
+    if (full) {
+      for (int j = 0; j < D; ++j) IJPF_LOAD8(x[j], rho + j * stride + i);
+      IJPF_LOAD8(w, lw + i);
+    } else {
+      w = v8d{};
+      for (int j = 0; j < D; ++j) {
+        x[j] = v8d{};
+        for (std::size_t l = 0; i + l < n; ++l) x[j][l] = rho[j * stride + i + l];
+      }
+      for (std::size_t l = 0; i + l < n; ++l) w[l] = lw[i + l];
+    }
+    v8d q = {};
+    for (int j = 0; j < D; ++j) {
+      v8d qj = {};
+      for (int l = 0; l < D; ++l) qj += Ql[j * D + l] * x[l];
+      q += x[j] * (qj - bl[j]);
+    }
+    w += k * q;
+    if (full) __builtin_memcpy(lw + i, &w, 64);
+    else
+      for (std::size_t l = 0; i + l < n; ++l) lw[i + l] = w[l];
+  }
+}
+
+void forget_reweight(const double* rho, std::size_t stride, int dims, const double* Q, const double* b2, double k,
+                     std::size_t n, double* lw) {
+  if (dims == 3)
+    forget_reweight_d<3>(rho, stride, Q, b2, k, n, lw);
+  else
+    forget_reweight_d<6>(rho, stride, Q, b2, k, n, lw);
+}
+
 // Eight particles at a time in vector registers (the vectorizer does not take the particle loop
 // around the loops over D); the last n % 8 are done in a padded copy, by the same code.
 template <int D>
@@ -507,7 +551,7 @@ extern const Kernels kKernels;
 const Kernels kKernels = {
     IJPF_KERNEL_NAME, fill_normal,   fill_uniform,  move_loglik,         exp_shifted, tempered_sums,
     moments,          cross_moments, gather_jitter, count_targets_below, row_logtarget,
-    row_metropolis,
+    row_metropolis,   forget_reweight,
 };
 
 }  // namespace ijpf::filter::detail::IJPF_KERNEL_NS

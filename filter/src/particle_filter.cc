@@ -434,31 +434,14 @@ Status ParticleFilter::update_posterior(const double* u, const double* chi, Step
   const double lambda = settings_.forgetting;
   if (lambda < 1.0 && m.Q_prev.cwiseAbs().maxCoeff() > 0.0) {
     const double k = 0.5 * (1.0 - lambda);
-    // Per particle i: q = sum_j x_j (sum_l Q_jl x_l - 2 b_j), summed in that order, with the
-    // particles innermost so that the compiler vectorizes over them, in blocks that stay in L1
-    // (the same arithmetic per particle as a loop over particles outermost, which ran scalar:
-    // a third of an update at 3 x 6).
-    constexpr int kBlock = 128;
-    double q[kBlock], qj[kBlock];
+    // Per particle i: q = sum_j x_j (sum_l Q_jl x_l - 2 b_j), in the vector kernels (the loop
+    // here, vectorized by the compiler for SSE2 only, was a quarter of an update at 3 x 6).
+    double Qr[36], b2[6];
+    for (int j = 0; j < D; ++j)
+      for (int l = 0; l < D; ++l) Qr[j * D + l] = m.Q_prev(j, l);
     for (int a = 0; a < A; ++a) {
-      double* lw = m.logw.data + a * m.S;
-      const double* x = m.row(a);
-      for (int i0 = 0; i0 < N; i0 += kBlock) {
-        const int n = std::min(kBlock, N - i0);
-        std::fill(q, q + n, 0.0);
-        for (int j = 0; j < D; ++j) {
-          const double* xj = x + static_cast<std::size_t>(j) * m.S + i0;
-          std::fill(qj, qj + n, 0.0);
-          for (int l = 0; l < D; ++l) {
-            const double Qjl = m.Q_prev(j, l);
-            const double* xl = x + static_cast<std::size_t>(l) * m.S + i0;
-            for (int i = 0; i < n; ++i) qj[i] += Qjl * xl[i];
-          }
-          const double bj2 = 2.0 * m.b_prev(j, a);
-          for (int i = 0; i < n; ++i) q[i] += xj[i] * (qj[i] - bj2);
-        }
-        for (int i = 0; i < n; ++i) lw[i0 + i] += k * q[i];
-      }
+      for (int j = 0; j < D; ++j) b2[j] = 2.0 * m.b_prev(j, a);
+      m.k.forget_reweight(m.row(a), m.S, D, Qr, b2, k, static_cast<std::size_t>(N), m.logw.data + a * m.S);
     }
     m.Q_prev *= lambda;
     m.b_prev *= lambda;

@@ -188,6 +188,47 @@ TEST(Kernels, TemperedSumsAreTheWeightsSumsAndTheirSlope) {
   }
 }
 
+// The forgetting's reweight, every variant, against the quadratic form written out in long double
+// from its definition, x'Q x - 2 b.x with Q symmetric positive definite: the log weight grows by k
+// times it, over a block whose length is not a multiple of 8 (the padded tail).
+TEST(Kernels, ForgettingReweightAddsTheQuadraticFormOfThePastMoves) {
+  const detail::Kernels* all[3];
+  const int count = detail::available_kernels(all, 3);
+  for (const int D : {3, 6}) {
+    Rng rng(70 + D);
+    const std::size_t n = 203, stride = 211;
+    Eigen::MatrixXd G(D, D);
+    for (int j = 0; j < D; ++j)
+      for (int l = 0; l < D; ++l) G(j, l) = (2 * rng.uniform() - 1);
+    const Eigen::MatrixXd Q = G * G.transpose() * 400.0;  // like summed chi chi' / sigma^2
+    std::vector<double> Qr(D * D), b(D), b2(D);
+    for (int j = 0; j < D; ++j) {
+      for (int l = 0; l < D; ++l) Qr[j * D + l] = Q(j, l);
+      b[j] = 30.0 * (2 * rng.uniform() - 1);
+      b2[j] = 2.0 * b[j];
+    }
+    std::vector<double> rho(D * stride), lw0(n);
+    for (double& x : rho) x = 0.05 * (2 * rng.uniform() - 1);
+    for (double& w : lw0) w = -rng.uniform();
+    const double k = 0.1;
+    for (int kv = 0; kv < count; ++kv) {
+      SCOPED_TRACE(std::string(all[kv]->name) + " D " + std::to_string(D));
+      std::vector<double> lw = lw0;
+      all[kv]->forget_reweight(rho.data(), stride, D, Qr.data(), b2.data(), k, n, lw.data());
+      for (std::size_t i = 0; i < n; ++i) {
+        long double quad = 0, lin = 0;
+        for (int j = 0; j < D; ++j) {
+          lin += static_cast<long double>(b[j]) * rho[j * stride + i];
+          for (int l = 0; l < D; ++l)
+            quad += static_cast<long double>(Q(j, l)) * rho[j * stride + i] * rho[l * stride + i];
+        }
+        const long double expected = lw0[i] + k * (quad - 2 * lin);
+        ASSERT_NEAR(lw[i], static_cast<double>(expected), 1e-12 * (1 + std::abs(static_cast<double>(expected)))) << i;
+      }
+    }
+  }
+}
+
 // Random-walk Metropolis on a Gaussian row target, every variant, checked against the target's
 // density written with its precision matrix P (not the kernels' Cholesky form): the log target
 // of each particle, the proposal x + L z, and acceptance exactly when uniform < p(x') / p(x).
