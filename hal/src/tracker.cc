@@ -34,7 +34,7 @@ struct TagTracker::Impl {
   std::optional<cv::Rect> last;  // the tag's corners' bounding box in the last frame it was found
   // The grey image, one row longer than the camera's (see track_window), kept between frames.
   cv::Mat padded;
-  std::vector<double> profile;  // refine_corners' samples along one normal
+  std::vector<double> profile, offsets;  // refine_corners' samples along one normal, their offsets
 
   ~Impl() {
     if (detector) apriltag_detector_destroy(detector);
@@ -116,9 +116,10 @@ double bilinear(const cv::Mat& grey, const cv::Rect& seen, double x, double y) {
 // estimate (t = 0). The inner samples are read only as far out from t = 0 as that search needs:
 // the result is the one of reading them all (the nearest crossing, the first on a tie), at about
 // half the samples, as the crossing lies within a few tenths of a pixel of AprilTag's edge.
-// `profile` holds the samples, NaN where not read.
+// `profile` holds the samples, NaN where not read; `offsets` their offsets along the normal (both
+// buffers are the tracker's, kept between frames).
 void refine_corners(const cv::Mat& grey, const cv::Rect& seen, std::vector<cv::Point2d>* corners,
-                    std::vector<double>* profile) {
+                    std::vector<double>* profile, std::vector<double>* offsets_buffer) {
   std::vector<cv::Point2d>& p = *corners;
   const cv::Point2d centre = (p[0] + p[1] + p[2] + p[3]) / 4;
   double side = 0;
@@ -128,11 +129,11 @@ void refine_corners(const cv::Mat& grey, const cv::Rect& seen, std::vector<cv::P
   // The profile's sample offsets (accumulated in steps, as they always were) and its two levels'
   // parts, by the offset's nominal value -reach + i step.
   const double step = 0.1, reach = 0.6 * cell;
-  std::vector<double> offsets;
+  std::vector<double>& offsets = *offsets_buffer;
+  offsets.clear();
   for (double t = -reach; t <= reach + 1e-9; t += step) offsets.push_back(t);
   const int m = static_cast<int>(offsets.size());
   auto nominal = [&](double i) { return -reach + i * step; };
-  auto outer = [&](int i) { return nominal(i) < -0.3 * cell || nominal(i) > 0.3 * cell; };
   // The pair (i, i + 1) whose span holds t = 0, and the least |t| a crossing in pair i can have.
   int centre_pair = 0;
   while (centre_pair + 2 < m && nominal(centre_pair + 1) <= 0) ++centre_pair;
@@ -166,10 +167,11 @@ void refine_corners(const cv::Mat& grey, const cv::Rect& seen, std::vector<cv::P
       int nb = 0, nw = 0;
       bool valid = true;
       for (int i = 0; i < m && valid; ++i) {
-        if (!outer(i)) continue;
+        const bool inside = nominal(i) < -0.3 * cell, outside = nominal(i) > 0.3 * cell;
+        if (!inside && !outside) continue;  // an inner sample: read by the crossing's search
         if (std::isnan(sample(i))) valid = false;
-        if (nominal(i) < -0.3 * cell) black += prof[i], ++nb;
-        if (nominal(i) > 0.3 * cell) white += prof[i], ++nw;
+        if (inside) black += prof[i], ++nb;
+        else white += prof[i], ++nw;
       }
       if (!valid || nb == 0 || nw == 0) continue;
       black /= nb;
@@ -369,7 +371,7 @@ TrackResult TagTracker::track_window(const cv::Mat& image, const cv::Rect& windo
     std::vector<cv::Point2f> c(pixels.begin(), pixels.end());
     m.last = cv::boundingRect(c) & whole;
   }
-  if (m.settings.refine_corners) refine_corners(grey, readable, &pixels, &m.profile);
+  if (m.settings.refine_corners) refine_corners(grey, readable, &pixels, &m.profile, &m.offsets);
   for (int i = 0; i < 4; ++i) r.corners[i] = Eigen::Vector2d(pixels[i].x, pixels[i].y);
 
   std::vector<cv::Mat> rvecs, tvecs;
