@@ -12,10 +12,18 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 # The twin (sim/). Bullet must be the float64 build: CMake's own find_package(Bullet) would pick
 # the single-precision libraries on Debian.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(BULLET64 REQUIRED IMPORTED_TARGET bullet-float64)
-if(NOT "${BULLET64_CFLAGS}" MATCHES "BT_USE_DOUBLE_PRECISION")
-  message(FATAL_ERROR "bullet-float64.pc does not define BT_USE_DOUBLE_PRECISION: "
-                      "this is not the float64 build of Bullet")
+# IJPF_BULLET_SINGLE builds against the single-precision libraries instead, only to measure what
+# float64 costs (BENCHMARKS.md, issue 15); the twin ships on float64.
+option(IJPF_BULLET_SINGLE "Build the twin on Bullet's float32 libraries (a comparison only)" OFF)
+if(IJPF_BULLET_SINGLE)
+  pkg_check_modules(BULLET64 REQUIRED IMPORTED_TARGET bullet)
+  message(WARNING "IJPF_BULLET_SINGLE: the twin is built on Bullet's float32 libraries, not the shipped float64 build")
+else()
+  pkg_check_modules(BULLET64 REQUIRED IMPORTED_TARGET bullet-float64)
+  if(NOT "${BULLET64_CFLAGS}" MATCHES "BT_USE_DOUBLE_PRECISION")
+    message(FATAL_ERROR "bullet-float64.pc does not define BT_USE_DOUBLE_PRECISION: "
+                        "this is not the float64 build of Bullet")
+  endif()
 endif()
 # The hand description: urdfdom (which parses with TinyXML, also used for ijpf's extension).
 find_package(urdfdom REQUIRED)

@@ -16,3 +16,6 @@ target_link_libraries(ijpf_sim
   PRIVATE OpenMP::OpenMP_CXX PkgConfig::BULLET64 PkgConfig::OSMESA apriltag::apriltag opencv_imgproc urdfdom::urdfdom_model ${TINYXML_LIBRARY} ijpf_options)
 install(TARGETS ijpf_sim EXPORT ijpfTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+if(IJPF_BULLET_SINGLE)
+  target_compile_definitions(ijpf_sim PRIVATE IJPF_BULLET_SINGLE)
+endif()

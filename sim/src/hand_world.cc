@@ -21,7 +21,13 @@
 
 #include "ijpf/hal/profile.h"
 
+#ifndef BT_USE_DOUBLE_PRECISION
+#ifndef IJPF_BULLET_SINGLE
+#error "ijpf needs the float64 build of Bullet (IJPF_BULLET_SINGLE builds on float32 for a comparison)"
+#endif
+#else
 static_assert(sizeof(btScalar) == sizeof(double), "ijpf needs the float64 build of Bullet");
+#endif
 
 namespace ijpf::sim {
 namespace {
