@@ -32,11 +32,15 @@ Start grasp(std::uint64_t seed, bool vary) {
 TEST(TwinTrials, TwoSeedsOfOneRowStartFromDifferentGrasps) {
   const Start a = grasp(11, true), b = grasp(12, true);
   // Placements drawn up to 1.5 mm apart per axis: the POMs start apart by a good fraction of that,
-  // and the fingers closed to other servo angles.
+  // and the fingers closed to other servo angles: at least one encoder count apart (the grasp
+  // closes in whole counts). By how many counts depends on the last bits of the physics: 2, 3
+  // or 4 counts (3.1, 4.6 and 6.1 mrad) with gravity scaled by 1 + 2e-13, 1 + 3e-13 and 1, so a
+  // bound of 5 mrad passed or failed with the rounding.
   std::printf("seed 11 POM %.3f %.3f %.3f mm, seed 12 %.3f %.3f %.3f mm\n", 1e3 * a.pom.x(), 1e3 * a.pom.y(),
               1e3 * a.pom.z(), 1e3 * b.pom.x(), 1e3 * b.pom.y(), 1e3 * b.pom.z());
   EXPECT_GT((a.pom - b.pom).norm(), 0.2e-3);
-  EXPECT_GT((a.goals - b.goals).cwiseAbs().maxCoeff(), 0.005);
+  const double count = 2 * M_PI / load_scenario(kRow, {}).servo_ticks_per_rev;  // rad
+  EXPECT_GT((a.goals - b.goals).cwiseAbs().maxCoeff(), 0.5 * count);
   // With the variation off, a seed changes nothing about the grasp.
   const Start c = grasp(11, false), d = grasp(12, false);
   EXPECT_EQ(c.pom, d.pom);

@@ -3,6 +3,14 @@
 // tracked every move; the tag of each object is found in at least 99% of the frames and the
 // tracked POM matches the simulator's within 0.3 mm median. A tag that is hidden is `lost` or
 // `rejected`, never a wrong pose.
+//
+// Found is detected: a frame whose tag the tracker found but whose pose it withheld as ambiguous
+// counts as found, not lost. How many of those a hold test meets depends on how often its random
+// path passes the orientations where the tag's two planar poses fit alike: for the brush, 1 to
+// 7 of 500 frames when only the last bits of the physics differ (gravity scaled by 1 + 1e-13 to
+// 1 + 1e-12 gave 499, 498, 495 and 493 frames with a pose; 497 unscaled). Counting those as lost
+// made the test pass or fail with the rounding of the physics. A pose is still asked for in at
+// least 97% of the frames (the others gave one in all 500).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -55,7 +63,7 @@ TEST_P(TwinCamera, TracksThePomThroughTheHoldTest) {
   fx.pixel_noise = 2.0;
   const Eigen::Isometry3d X_PC = palm_camera_pose(world);
   filter::Rng rng(3);
-  int frames = 0, found = 0, wrong = 0, misses = 0;
+  int frames = 0, found = 0, posed = 0, wrong = 0, misses = 0;
   std::vector<double> errors;
   for (int k = 0; k < 500; ++k) {
     for (int t = 0; t < 3; ++t)
@@ -63,11 +71,12 @@ TEST_P(TwinCamera, TracksThePomThroughTheHoldTest) {
     world.step(120);
     const hal::TrackResult r = tracker.track(renderer.render(twin_scene(world, false), X_PC, cam, fx));
     ++frames;
+    found += r.ok() || r.status == hal::TrackStatus::kAmbiguous;
     if (!r.ok()) {
       if (misses++ < 3) std::printf("  move %d: %s (%s)\n", k, hal::to_string(r.status), r.reason.c_str());
       continue;
     }
-    ++found;
+    ++posed;
     const Eigen::Isometry3d X_CP_true = X_PC.inverse() * world.pom_pose();
     const double e = (r.X_CP.translation() - X_CP_true.translation()).norm();
     errors.push_back(e);
@@ -77,10 +86,11 @@ TEST_P(TwinCamera, TracksThePomThroughTheHoldTest) {
   std::sort(errors.begin(), errors.end());
   const double median = errors[errors.size() / 2], worst = errors.back();
   const Eigen::Vector3d p = (X_PC.inverse() * world.pom_pose()).translation();
-  std::printf("%s: tag found in %d of %d frames, POM error median %.3f mm, max %.3f mm (tag %.0f mm "
-              "from the camera)\n",
-              GetParam(), found, frames, 1e3 * median, 1e3 * worst, 1e3 * p.z());
+  std::printf("%s: tag found in %d of %d frames, a pose given in %d, POM error median %.3f mm, max %.3f mm "
+              "(tag %.0f mm from the camera)\n",
+              GetParam(), found, frames, posed, 1e3 * median, 1e3 * worst, 1e3 * p.z());
   EXPECT_GE(found, 0.99 * frames);
+  EXPECT_GE(posed, 0.97 * frames);
   EXPECT_LE(median, 0.0003);
   EXPECT_EQ(wrong, 0);
 }
