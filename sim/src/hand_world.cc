@@ -99,13 +99,19 @@ struct HandWorld::Impl {
   std::unique_ptr<btDantzigSolver> dantzig;
   std::unique_ptr<btMultiBodyConstraintSolver> solver;
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
-  std::unique_ptr<btMultiBody> body;
+  // The hand as fixed-base multibodies: the root's, and one for each subtree fixed to the root
+  // (a finger whose first link is bolted to the palm or held at its abduction). A fixed base
+  // moves nothing, so the subtrees' dynamics are their own either way; apart, each contact row
+  // spans only its finger's joints, not the whole hand's.
+  std::vector<std::unique_ptr<btMultiBody>> bodies;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
   std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits;
 
-  std::vector<int> bullet_link;          // model link -> multibody link (-1 base, -2 none)
+  std::vector<int> link_body;            // model link -> its multibody in `bodies` (-1: none)
+  std::vector<int> bullet_link;          // model link -> link of that multibody (-1 base, -2 none)
   std::vector<int> joint_link;           // model joint -> multibody link of its child (-1: none)
+  std::vector<int> joint_body;           // model joint -> the multibody of its child (-1: none)
   std::vector<Eigen::Isometry3d> X_LB;   // model link -> Bullet (principal inertial) frame
   std::vector<double> spool, goal, forced, tension;
   std::vector<double> slack_shift;  // rad added to each tendon's slack angle (lengthen_tendon)
@@ -129,9 +135,11 @@ struct HandWorld::Impl {
     const auto* col = other ? btMultiBodyLinkCollider::upcast(other) : nullptr;
     if (col == nullptr) return -1;
     for (std::size_t l = 0; l < bullet_link.size(); ++l)
-      if (bullet_link[l] == col->m_link && bullet_link[l] != -2) return static_cast<int>(l);
+      if (link_body[l] >= 0 && bodies[link_body[l]].get() == col->m_multiBody && bullet_link[l] == col->m_link)
+        return static_cast<int>(l);
     return -1;
   }
+  btMultiBody& joint_multibody(int joint) const { return *bodies[joint_body[joint]]; }
 
   // The object.
   const ObjectModel* object = nullptr;
@@ -148,7 +156,7 @@ struct HandWorld::Impl {
       if (object_body) world->removeRigidBody(object_body.get());
       for (auto& l : limits) world->removeMultiBodyConstraint(l.get());
       for (auto& c : colliders) world->removeCollisionObject(c.get());
-      if (body) world->removeMultiBody(body.get());
+      for (auto& b : bodies) world->removeMultiBody(b.get());
     }
   }
 };
@@ -198,44 +206,76 @@ HandWorld::HandWorld(const HandModel& model, const WorldSettings& s)
   const int nl = static_cast<int>(model.links.size());
   m.bullet_link.assign(nl, -2);
   m.joint_link.assign(model.joints.size(), -1);
+  m.joint_body.assign(model.joints.size(), -1);
   m.X_LB.assign(nl, Eigen::Isometry3d::Identity());
   // Principal axes of each link's inertia: Bullet wants a diagonal inertia in the link frame.
   std::vector<Eigen::Vector3d> principal(nl, Eigen::Vector3d::Zero());
   for (int l = 0; l < nl; ++l)
     if (model.links[l].mass > 0.0) m.X_LB[l] = principal_frame(model.links[l], &principal[l]);
   // Multibody links: every model link with mass except the root; frame-only links (no mass,
-  // like the camera) must be leaves and stay out of the dynamics.
-  int count = 0;
-  for (int l = 1; l < nl; ++l)
-    if (model.links[l].mass > 0.0) m.bullet_link[l] = count++;
-    else if (!model.links[l].shapes.empty())
-      throw std::invalid_argument(model.source + ": link '" + model.links[l].name +
-                                  "' has collision shapes but no mass");
+  // like the camera) must be leaves and stay out of the dynamics. A link with mass fixed to the
+  // root (by a fixed joint or a held abduction) is the base of a multibody of its own.
   if (model.links[0].mass <= 0.0)
     throw std::invalid_argument(model.source + ": root link '" + model.links[0].name + "' needs a mass");
+  auto held_joint = [&](int joint) {
+    for (int a : model.abduction_joints)
+      if (a == joint) return true;
+    return false;
+  };
+  m.link_body.assign(nl, -1);
+  std::vector<int> base_of_body{0}, links_of_body{0};
+  m.link_body[0] = 0;
   m.bullet_link[0] = -1;
-
-  const LinkModel& root = model.links[0];
-  m.body = std::make_unique<btMultiBody>(count, root.mass, bt(principal[0]), true, false);
-  m.body->setBaseWorldTransform(bt_pose(m.X_LB[0]));
-  m.body->setLinearDamping(0.0);  // joint damping comes from the tendon model only
-  m.body->setAngularDamping(0.0);
-  m.body->setHasSelfCollision(false);
+  for (int l = 1; l < nl; ++l) {
+    const LinkModel& link = model.links[l];
+    if (!(link.mass > 0.0)) {
+      if (!link.shapes.empty())
+        throw std::invalid_argument(model.source + ": link '" + link.name + "' has collision shapes but no mass");
+      continue;
+    }
+    const JointModel& j = model.joints[link.parent_joint];
+    if (m.link_body[j.parent_link] < 0)
+      throw std::invalid_argument(model.source + ": link '" + link.name + "' hangs from a massless link");
+    if (j.parent_link == 0 && (j.kind != JointModel::Kind::kRevolute || held_joint(link.parent_joint))) {
+      m.link_body[l] = static_cast<int>(base_of_body.size());
+      m.bullet_link[l] = -1;
+      base_of_body.push_back(l);
+      links_of_body.push_back(0);
+    } else {
+      m.link_body[l] = m.link_body[j.parent_link];
+      m.bullet_link[l] = links_of_body[m.link_body[l]]++;
+    }
+  }
+  // Each link's frame in its parent's at q = 0, a held abduction turned to its hold angle; and in
+  // the root's (the world's origin), for the bases' poses.
+  std::vector<Eigen::Isometry3d> X_PL(nl, Eigen::Isometry3d::Identity()), X_WL(nl, Eigen::Isometry3d::Identity());
+  for (int l = 1; l < nl; ++l) {
+    const JointModel& j = model.joints[model.links[l].parent_joint];
+    X_PL[l] = j.X_PJ;
+    if (held_joint(model.links[l].parent_joint)) X_PL[l] = j.X_PJ * Eigen::AngleAxisd(model.abduction_hold, j.axis);
+    X_WL[l] = X_WL[j.parent_link] * X_PL[l];
+  }
+  for (std::size_t b = 0; b < base_of_body.size(); ++b) {
+    const int base = base_of_body[b];
+    auto body = std::make_unique<btMultiBody>(links_of_body[b], model.links[base].mass, bt(principal[base]), true, false);
+    body->setBaseWorldTransform(bt_pose(X_WL[base] * m.X_LB[base]));
+    body->setLinearDamping(0.0);  // joint damping comes from the tendon model only
+    body->setAngularDamping(0.0);
+    body->setHasSelfCollision(false);
+    m.bodies.push_back(std::move(body));
+  }
 
   for (int l = 1; l < nl; ++l) {
     const int bl = m.bullet_link[l];
     if (bl < 0) continue;
     const LinkModel& link = model.links[l];
     const JointModel& j = model.joints[link.parent_joint];
+    btMultiBody& body = *m.bodies[m.link_body[l]];
     const int parent_bl = m.bullet_link[j.parent_link];
-    if (parent_bl == -2)
-      throw std::invalid_argument(model.source + ": link '" + link.name + "' hangs from a massless link");
     const Eigen::Isometry3d& X_PB = m.X_LB[j.parent_link];  // parent's Bullet frame in parent link frame
     const Eigen::Isometry3d& X_CB = m.X_LB[l];              // child's Bullet frame in child link frame
-    bool held = false;
-    for (int a : model.abduction_joints) held = held || a == link.parent_joint;
-    Eigen::Isometry3d X_PJ = j.X_PJ;
-    if (held) X_PJ = X_PJ * Eigen::AngleAxisd(model.abduction_hold, j.axis);
+    const bool held = held_joint(link.parent_joint);
+    const Eigen::Isometry3d& X_PJ = X_PL[l];
     // Rotation parent Bullet frame -> child Bullet frame at q = 0, and Bullet's offsets.
     const Eigen::Matrix3d R_BP_BC = X_PB.linear().transpose() * X_PJ.linear() * X_CB.linear();
     const btQuaternion rot_parent_to_this = bt_rotation(R_BP_BC.transpose());
@@ -244,37 +284,41 @@ HandWorld::HandWorld(const HandModel& model, const WorldSettings& s)
     const Eigen::Vector3d pivot_to_com = X_CB.linear().transpose() * X_CB.translation();
     if (j.kind == JointModel::Kind::kRevolute && !held) {
       const Eigen::Vector3d axis = X_CB.linear().transpose() * j.axis;
-      m.body->setupRevolute(bl, link.mass, bt(principal[l]), parent_bl, rot_parent_to_this,
-                            bt(axis), bt(parent_com_to_pivot), bt(pivot_to_com), true);
+      body.setupRevolute(bl, link.mass, bt(principal[l]), parent_bl, rot_parent_to_this,
+                         bt(axis), bt(parent_com_to_pivot), bt(pivot_to_com), true);
       m.joint_link[link.parent_joint] = bl;
+      m.joint_body[link.parent_joint] = m.link_body[l];
     } else {
-      m.body->setupFixed(bl, link.mass, bt(principal[l]), parent_bl, rot_parent_to_this,
-                         bt(parent_com_to_pivot), bt(pivot_to_com), true);
+      body.setupFixed(bl, link.mass, bt(principal[l]), parent_bl, rot_parent_to_this,
+                      bt(parent_com_to_pivot), bt(pivot_to_com), true);
     }
   }
-  m.body->finalizeMultiDof();
-  m.world->addMultiBody(m.body.get());
+  for (auto& body : m.bodies) {
+    body->finalizeMultiDof();
+    m.world->addMultiBody(body.get());
+  }
 
   // Collision shapes, in each link's Bullet frame.
   for (int l = 0; l < nl; ++l) {
     const LinkModel& link = model.links[l];
     if (link.shapes.empty() || m.bullet_link[l] == -2) continue;
     auto compound = make_compound(link.shapes, m.X_LB[l], &m.shapes);
-    auto col = std::make_unique<btMultiBodyLinkCollider>(m.body.get(), m.bullet_link[l]);
+    btMultiBody& body = *m.bodies[m.link_body[l]];
+    auto col = std::make_unique<btMultiBodyLinkCollider>(&body, m.bullet_link[l]);
     col->setCollisionShape(compound.get());
     col->setFriction(1.0);  // combined with the object's coefficient (product)
     col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_HAS_FRICTION_ANCHOR);
     m.shapes.push_back(std::move(compound));
     m.world->addCollisionObject(col.get(), kHandGroup, kObjectGroup);
-    if (m.bullet_link[l] == -1) m.body->setBaseCollider(col.get());
-    else m.body->getLink(m.bullet_link[l]).m_collider = col.get();
+    if (m.bullet_link[l] == -1) body.setBaseCollider(col.get());
+    else body.getLink(m.bullet_link[l]).m_collider = col.get();
     m.colliders.push_back(std::move(col));
   }
   // Joint limits as limit constraints.
   for (std::size_t j = 0; j < model.joints.size(); ++j) {
     if (m.joint_link[j] < 0) continue;
     auto lim = std::make_unique<btMultiBodyJointLimitConstraint>(
-        m.body.get(), m.joint_link[j], model.joints[j].lower, model.joints[j].upper);
+        m.bodies[m.joint_body[j]].get(), m.joint_link[j], model.joints[j].lower, model.joints[j].upper);
     m.world->addMultiBodyConstraint(lim.get());
     m.limits.push_back(std::move(lim));
   }
@@ -290,8 +334,10 @@ HandWorld::HandWorld(const HandModel& model, const WorldSettings& s)
   m.slack_shift.assign(model.tendons.size(), 0.0);
   btAlignedObjectArray<btQuaternion> scratch_q;
   btAlignedObjectArray<btVector3> scratch_m;
-  m.body->forwardKinematics(scratch_q, scratch_m);
-  m.body->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+  for (auto& body : m.bodies) {
+    body->forwardKinematics(scratch_q, scratch_m);
+    body->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+  }
 }
 
 HandWorld::~HandWorld() = default;
@@ -324,7 +370,7 @@ void HandWorld::step(int steps) {
         // where the tendon's load reaches the torque limit.
         double joints = 0.0;
         for (const Pulley& p : tendon.pulleys)
-          joints += p.moment_arm * m.body->getJointPos(m.joint_link[p.joint]);
+          joints += p.moment_arm * m.joint_multibody(p.joint).getJointPos(m.joint_link[p.joint]);
         const double step = m.servo.profile_velocity * m.dt;
         double theta = m.spool[t] + std::clamp(m.goal[t] - m.spool[t], -step, step);
         const double slack_angle = tendon.slack_angle + m.slack_shift[t];
@@ -340,8 +386,9 @@ void HandWorld::step(int steps) {
       m.tension[t] = T;
       for (const Pulley& p : tendon.pulleys) {
         const int bl = m.joint_link[p.joint];
-        const double q = m.body->getJointPos(bl), dq = m.body->getJointVel(bl);
-        m.body->addJointTorque(bl, p.moment_arm * T - p.spring_stiffness * (q - p.rest_angle) -
+        btMultiBody& body = m.joint_multibody(p.joint);
+        const double q = body.getJointPos(bl), dq = body.getJointVel(bl);
+        body.addJointTorque(bl, p.moment_arm * T - p.spring_stiffness * (q - p.rest_angle) -
                                        p.damping * dq);
       }
     }
@@ -361,12 +408,12 @@ double HandWorld::time_step() const { return impl_->dt; }
 double HandWorld::joint_angle(int joint) const {
   const int bl = impl_->joint_link.at(joint);
   if (bl < 0) throw std::out_of_range("joint " + model_.joints.at(joint).name + " is not simulated");
-  return impl_->body->getJointPos(bl);
+  return impl_->joint_multibody(joint).getJointPos(bl);
 }
 double HandWorld::joint_velocity(int joint) const {
   const int bl = impl_->joint_link.at(joint);
   if (bl < 0) throw std::out_of_range("joint " + model_.joints.at(joint).name + " is not simulated");
-  return impl_->body->getJointVel(bl);
+  return impl_->joint_multibody(joint).getJointVel(bl);
 }
 double HandWorld::tendon_tension(int tendon) const { return impl_->tension.at(tendon); }
 
@@ -378,10 +425,11 @@ Eigen::Isometry3d HandWorld::link_pose(int link) const {
     const JointModel& j = model_.joints[model_.links[link].parent_joint];
     return link_pose(j.parent_link) * j.X_PJ;
   }
-  btTransform X_WB = m.body->getBaseWorldTransform();
+  const btMultiBody& body = *m.bodies[m.link_body[link]];
+  btTransform X_WB = body.getBaseWorldTransform();
   if (bl >= 0) {
-    X_WB.setOrigin(m.body->localPosToWorld(bl, btVector3(0, 0, 0)));
-    X_WB.setBasis(m.body->localFrameToWorld(bl, btMatrix3x3::getIdentity()));
+    X_WB.setOrigin(body.localPosToWorld(bl, btVector3(0, 0, 0)));
+    X_WB.setBasis(body.localFrameToWorld(bl, btMatrix3x3::getIdentity()));
   }
   return eig(X_WB) * m.X_LB[link].inverse();
 }
