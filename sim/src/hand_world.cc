@@ -318,7 +318,7 @@ HandWorld::HandWorld(const HandModel& model, const WorldSettings& s)
   for (std::size_t j = 0; j < model.joints.size(); ++j) {
     if (m.joint_link[j] < 0) continue;
     auto lim = std::make_unique<btMultiBodyJointLimitConstraint>(
-        m.bodies[m.joint_body[j]].get(), m.joint_link[j], model.joints[j].lower, model.joints[j].upper);
+        &m.joint_multibody(static_cast<int>(j)), m.joint_link[j], model.joints[j].lower, model.joints[j].upper);
     m.world->addMultiBodyConstraint(lim.get());
     m.limits.push_back(std::move(lim));
   }
