@@ -114,10 +114,21 @@ struct ReachOptions {
   std::vector<double> squeeze_n = sim::SquareSearch().squeeze_tensions;
   std::vector<int> first_corners = sim::SquareSearch().first_corners;
   bool one_way = false;
+  std::vector<Eigen::Vector2d> centres = sim::SquareSearch().centres;  // m, from the grasp's POM
 };
 
+// "X,Y" in mm, a square's centre from the grasp's POM.
+Eigen::Vector2d parse_centre_mm(const std::string& text) {
+  double x = 0, y = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%lf,%lf%c", &x, &y, &tail) != 2 || !std::isfinite(x) || !std::isfinite(y) ||
+      std::abs(x) > 50 || std::abs(y) > 50)
+    throw CLI::ValidationError("--square-centre", "'" + text + "' is not X,Y in mm (each within +-50)");
+  return Eigen::Vector2d(x, y) * 1e-3;
+}
+
 // How far each grasp carries the POM parallel to the palm: straight out from the grasp in each
-// direction, and round a square centred on the grasp (issue 3's 15 x 15 mm check). Each path
+// direction, and round a square (issue 3's 15 x 15 mm check; centred on the grasp unless --square-centre). Each path
 // starts from a fresh grasp.
 int bench_reach(const ReachOptions& o) {
   const sim::HandModel model = sim::load_hand_model(o.twin.hand);
@@ -160,12 +171,13 @@ int bench_reach(const ReachOptions& o) {
       search.squeeze_tensions = o.squeeze_n;
       search.first_corners = o.first_corners;
       search.both_ways = !o.one_way;
+      search.centres = o.centres;
       int n = 0;
       const sim::SquareCrossing sc = sim::search_square(
           model, object, ws, o.twin.grasp, ps, search, [&](const sim::SquareTry& t) {
-            std::fprintf(stderr, "%s: square try %d (squeeze %g N, from corner %d%s): %d/%d waypoints\n", name.c_str(),
-                         ++n, t.squeeze_tension, t.first_corner, t.clockwise ? ", clockwise" : "",
-                         t.result.waypoints_reached, t.waypoints);
+            std::fprintf(stderr, "%s: square try %d (centre %+.1f, %+.1f mm, squeeze %g N, from corner %d%s): %d/%d waypoints\n",
+                         name.c_str(), ++n, 1e3 * t.centre.x(), 1e3 * t.centre.y(), t.squeeze_tension, t.first_corner,
+                         t.clockwise ? ", clockwise" : "", t.result.waypoints_reached, t.waypoints);
           });
       const sim::SquareTry& t = sc.best;
       r["square"] = {{"side_mm", o.square_mm},
@@ -173,6 +185,7 @@ int bench_reach(const ReachOptions& o) {
                      {"reached", t.result.waypoints_reached},
                      {"completed", t.result.completed},
                      {"worst_error_mm", std::round(t.result.worst_error * 1e5) / 100},
+                     {"centre_mm", {std::round(t.centre.x() * 1e5) / 100, std::round(t.centre.y() * 1e5) / 100}},
                      {"squeeze_n", t.squeeze_tension},
                      {"first_corner", t.first_corner},
                      {"clockwise", t.clockwise},
@@ -237,6 +250,20 @@ void add_bench_twin(CLI::App& bench, Run* run) {
                 "Corners the square goes round from (0 -x -y, 1 +x -y, 2 +x +y, 3 -x +y; several: each is tried)")
       ->check(CLI::Range(0, 3))->capture_default_str();
   r->add_flag("--one-way", q->one_way, "Try the square counter-clockwise only");
+  std::string centres_default;
+  for (const Eigen::Vector2d& c : sim::SquareSearch().centres) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%s%g,%g", centres_default.empty() ? "" : " ", 1e3 * c.x(), 1e3 * c.y());
+    centres_default += b;
+  }
+  r->add_option_function<std::vector<std::string>>(
+       "--square-centre",
+       [q](const std::vector<std::string>& v) {
+         q->centres.clear();
+         for (const std::string& t : v) q->centres.push_back(parse_centre_mm(t));
+       },
+       "X,Y mm: where the square is centred from the grasp's POM (several: each is tried, in order)")
+      ->default_str(centres_default);
   r->add_option("--out", q->twin.out, "Also write the JSON here");
   r->callback([run, q] { *run = [q] { return bench_reach(*q); }; });
 }

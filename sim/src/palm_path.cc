@@ -99,16 +99,19 @@ std::vector<Eigen::Vector2d> palm_square(const Eigen::Vector2d& centre, double s
 SquareCrossing search_square(const HandModel& model, const ObjectModel& object, const WorldSettings& ws,
                              const GraspSettings& grasp, const PalmPathSettings& path, const SquareSearch& search,
                              const std::function<void(const SquareTry&)>& progress) {
+  if (search.centres.empty()) throw std::invalid_argument("search_square: no square centre to try");
   SquareCrossing out;
   out.best.result.waypoints_reached = -1;
-  for (double squeeze : search.squeeze_tensions)
-    for (int corner : search.first_corners)
-      for (int way = 0; way < (search.both_ways ? 2 : 1); ++way) {
+  for (const Eigen::Vector2d& centre : search.centres)
+    for (double squeeze : search.squeeze_tensions)
+      for (int corner : search.first_corners)
+        for (int way = 0; way < (search.both_ways ? 2 : 1); ++way) {
         SquareTry t;
+        t.centre = centre;
         t.squeeze_tension = squeeze;
         t.first_corner = corner;
         t.clockwise = way == 1;
-        const auto waypoints = palm_square(Eigen::Vector2d::Zero(), search.side, search.spacing, corner, t.clockwise);
+        const auto waypoints = palm_square(centre, search.side, search.spacing, corner, t.clockwise);
         t.waypoints = static_cast<int>(waypoints.size());
         HandWorld world(model, ws);
         const GraspResult g = establish_grasp(world, object, default_placement(object), grasp);

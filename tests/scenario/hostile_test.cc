@@ -115,6 +115,13 @@ TEST_F(Hostile, PathsHaveLimitsNamedInTheError) {
   expect_one_line_error(r, {"no glyph for '\xc3\xa9' at byte 2"});
 }
 
+TEST_F(Hostile, ASquareCentreIsTwoNumbersInMillimetres) {
+  // Refused while the command line is read: no grasp is made.
+  for (const char* bad : {"3", "3,", "3,4,5", "x,1", "nan,0", "0,inf", "51,0", "1,2mm"})
+    expect_one_line_error(ijpf(std::string("bench reach --objects yellow_pear --directions 0 --square-centre=") + bad),
+                          {"--square-centre", std::string("'") + bad + "' is not X,Y in mm"});
+}
+
 TEST_F(Hostile, OutputNamesStayInsideRunsAndFoldersAreCheckedFirst) {
   const std::string escape = file("escape.yaml", "name: ../../escaped\nobject: urdf/objects/blue_prism.urdf\npath: {kind: heart}\n");
   expect_one_line_error(ijpf("run " + escape), {"escape.yaml: name:", "'../../escaped'"});

@@ -84,7 +84,8 @@ TEST(PalmPath, CarriesTheCylinderThreeMillimetresAndBack) {
 // Issue 3, acceptance 2: for each of the eight objects, some actuator sequence carries the POM
 // round a 15 x 15 mm square parallel to the palm without dropping the object, palm up (the
 // default mounting; `ijpf bench reach --mounting turned-over` reports the other). The sequence
-// is the one sim::search_square finds (its default search, the one `ijpf bench reach` runs);
+// is the one sim::search_square finds (its default search, the one `ijpf bench reach` runs: the
+// square centred on the grasp, then 2 and 3 mm off it toward -x -y, for the pear's sake);
 // what the test checks is the twin's ground truth: every waypoint reached (the POM within 3 mm
 // of it after its corrections, the worst of them printed: 0.2 to 2.6 mm, a slip the next
 // waypoints take back), the POM's positions spanning the square, and at least two links
@@ -100,9 +101,10 @@ TEST_P(SquareWorkspace, SomeSequenceCarriesThePomRoundAFifteenMillimetreSquare) 
   const SquareSearch search;
   const SquareCrossing sc = search_square(model, object, ws, GraspSettings(), PalmPathSettings(), search);
   const SquareTry& t = sc.best;
-  std::printf("%s: %d of %d waypoints, %d %s (squeeze %g N, from corner %d%s), worst error %.2f mm\n", GetParam(),
-              t.result.waypoints_reached, t.waypoints, sc.tries, sc.tries == 1 ? "try" : "tries", t.squeeze_tension,
-              t.first_corner, t.clockwise ? ", clockwise" : "", 1e3 * t.result.worst_error);
+  std::printf("%s: %d of %d waypoints, %d %s (centre %+.0f, %+.0f mm, squeeze %g N, from corner %d%s), worst error %.2f mm\n",
+              GetParam(), t.result.waypoints_reached, t.waypoints, sc.tries, sc.tries == 1 ? "try" : "tries",
+              1e3 * t.centre.x(), 1e3 * t.centre.y(), t.squeeze_tension, t.first_corner,
+              t.clockwise ? ", clockwise" : "", 1e3 * t.result.worst_error);
   ASSERT_TRUE(t.result.completed) << t.result.stopped;
   Eigen::Vector3d lo = t.result.pom.front(), hi = t.result.pom.front();
   for (const Eigen::Vector3d& p : t.result.pom) {

@@ -53,9 +53,9 @@ std::vector<Eigen::Vector2d> palm_line(double angle, double length, double spaci
 std::vector<Eigen::Vector2d> palm_square(const Eigen::Vector2d& centre, double side, double spacing,
                                          int first_corner = 0, bool clockwise = false);
 
-// A search for an actuator sequence that carries the POM round a square centred on the grasp:
-// from a fresh grasp each try, follow_palm_path round palm_square with each squeeze tension,
-// from each first corner, each way round (in that order of nesting) until a try completes.
+// A search for an actuator sequence that carries the POM round a square: from a fresh grasp each
+// try, follow_palm_path round palm_square at each centre, with each squeeze tension, from each
+// first corner, each way round (in that order of nesting) until a try completes.
 // Which squeeze and which way round keep a grasp whole is not smooth in the settings: near the
 // edge of the workspace a try that tips the object out and one that completes differ by 5 N of
 // squeeze (twin sweep 2026-12-14), so the search tries them in a fixed order.
@@ -65,9 +65,21 @@ struct SquareSearch {
   std::vector<double> squeeze_tensions = {35, 45};  // N
   std::vector<int> first_corners = {0, 1, 2, 3};
   bool both_ways = true;
+  // Where the square is centred, relative to the grasp's POM (m, palm frame), tried in this
+  // order, outermost: the grasp first. Empty is an error. The pear's reach from its grasp is
+  // 7.3 mm toward +x +y and 16 to 20 mm toward -x and -y (`ijpf bench reach --directions 16`), so
+  // a square centred on its grasp puts one corner (10.6 mm out) past the edge of its workspace:
+  // whether a try gets round it then turns on the last bits of the arithmetic (gravity scaled by
+  // 1 +- 1e-13 completed 2 of 6 such searches, BENCHMARKS.md). Moved 2 or 3 mm toward -x -y the
+  // square lies inside it: with these centres the search completed for all eight objects at the
+  // shipped solver settings and at 30 warm-started iterations, each with gravity scaled by 1,
+  // 1 +- 1e-13 and 1 + 1e-12 or 1 - 1e-12 (8 searches).
+  std::vector<Eigen::Vector2d> centres = {Eigen::Vector2d::Zero(), Eigen::Vector2d(-0.002, -0.002),
+                                          Eigen::Vector2d(-0.003, -0.003)};
 };
 
 struct SquareTry {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   double squeeze_tension = 0;
   int first_corner = 0;
   bool clockwise = false;
