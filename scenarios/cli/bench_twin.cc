@@ -224,7 +224,9 @@ void add_bench_twin(CLI::App& bench, Run* run) {
   t->add_option("--solver", o->world.solver,
                 "Contact solver: si (sequential impulses, the twin's) or mlcp (Bullet's MLCP, Dantzig; for comparison)")
       ->check(CLI::IsMember({"si", "mlcp"}));
-  t->add_flag("--warm-start", o->world.articulated_warmstarting, "Start each step's contact impulses from the last step's");
+  t->add_flag("--warm-start,!--no-warm-start", o->world.articulated_warmstarting,
+              "Start each step's contact impulses from the last step's (the twin's default), or not")
+      ->capture_default_str();
   t->add_option("--residual-threshold", o->world.residual_threshold,
                 "Stop a step's solver iterations once their squared velocity change is below this, (m/s)^2 (0: every iteration)")
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();

@@ -33,12 +33,13 @@ struct WorldSettings {
   double time_step = 1e-3;  // s; one internal Bullet step per step() (twin-notes.md)
   // Sequential-impulse iterations per step, and whether each contact's impulses start from the
   // last step's (Bullet's articulated warm starting, off in Bullet by default). Measured against
-  // a converged solve (0.5 ms, 100 iterations) on every object's grasp (BENCHMARKS.md, issue
-  // 15): 30 warm-started iterations were as close as these 50 and 1.3 times as fast, but changed
-  // the brush's path enough to put its camera hold test under its threshold; a 2 ms step was
-  // twice as fast and its Jacobians up to 14% off. These stay.
-  int solver_iterations = 50;
-  bool articulated_warmstarting = false;
+  // a converged solve (0.5 ms, 100 cold iterations) on every object's grasp (BENCHMARKS.md,
+  // issue 15): 30 warm-started iterations are as close to it as 50 cold ones and 1.3 to 1.4
+  // times as fast, and the held-out Table II is the same within what the last bits of the
+  // arithmetic do. 20 warm-started iterations doubled the drift after 500 moves; a 2 ms step
+  // was twice as fast and its Jacobians up to 14% off.
+  int solver_iterations = 30;
+  bool articulated_warmstarting = true;
   // The solver stops before solver_iterations once the sum over its rows of the squared
   // velocity change of an iteration is below this (Bullet's least-squares residual threshold,
   // (m/s)^2); 0 runs every iteration.
