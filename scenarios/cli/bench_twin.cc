@@ -128,8 +128,8 @@ Eigen::Vector2d parse_centre_mm(const std::string& text) {
 }
 
 // How far each grasp carries the POM parallel to the palm: straight out from the grasp in each
-// direction, and round a square (issue 3's 15 x 15 mm check; centred on the grasp unless --square-centre). Each path
-// starts from a fresh grasp.
+// direction, and round a square (issue 3's 15 x 15 mm check; centred on the grasp, then off it,
+// as --square-centre lists). Each path starts from a fresh grasp.
 int bench_reach(const ReachOptions& o) {
   const sim::HandModel model = sim::load_hand_model(o.twin.hand);
   sim::WorldSettings ws = o.twin.world;

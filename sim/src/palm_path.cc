@@ -106,25 +106,25 @@ SquareCrossing search_square(const HandModel& model, const ObjectModel& object, 
     for (double squeeze : search.squeeze_tensions)
       for (int corner : search.first_corners)
         for (int way = 0; way < (search.both_ways ? 2 : 1); ++way) {
-        SquareTry t;
-        t.centre = centre;
-        t.squeeze_tension = squeeze;
-        t.first_corner = corner;
-        t.clockwise = way == 1;
-        const auto waypoints = palm_square(centre, search.side, search.spacing, corner, t.clockwise);
-        t.waypoints = static_cast<int>(waypoints.size());
-        HandWorld world(model, ws);
-        const GraspResult g = establish_grasp(world, object, default_placement(object), grasp);
-        if (!g.ok) throw std::runtime_error(object.name + ": no grasp: " + g.failure);
-        std::vector<double> goals = g.servo_goals;
-        PalmPathSettings settings = path;
-        settings.squeeze_tension = squeeze;
-        t.result = follow_palm_path(world, &goals, waypoints, settings);
-        ++out.tries;
-        if (progress) progress(t);
-        if (t.result.waypoints_reached > out.best.result.waypoints_reached) out.best = t;
-        if (t.result.completed) return out;
-      }
+          SquareTry t;
+          t.centre = centre;
+          t.squeeze_tension = squeeze;
+          t.first_corner = corner;
+          t.clockwise = way == 1;
+          const auto waypoints = palm_square(centre, search.side, search.spacing, corner, t.clockwise);
+          t.waypoints = static_cast<int>(waypoints.size());
+          HandWorld world(model, ws);
+          const GraspResult g = establish_grasp(world, object, default_placement(object), grasp);
+          if (!g.ok) throw std::runtime_error(object.name + ": no grasp: " + g.failure);
+          std::vector<double> goals = g.servo_goals;
+          PalmPathSettings settings = path;
+          settings.squeeze_tension = squeeze;
+          t.result = follow_palm_path(world, &goals, waypoints, settings);
+          ++out.tries;
+          if (progress) progress(t);
+          if (t.result.waypoints_reached > out.best.result.waypoints_reached) out.best = t;
+          if (t.result.completed) return out;
+        }
   return out;
 }
 

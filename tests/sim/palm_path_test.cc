@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "ijpf/sim/grasp.h"
 #include "ijpf/sim/palm_path.h"
@@ -48,6 +49,15 @@ TEST(PalmPath, LinesAndSquaresHaveTheirGeometry) {
   };
   EXPECT_EQ(corners_of(sq), (std::vector<int>{0, 1, 2, 3, 0}));
   EXPECT_EQ(corners_of(palm_square(c, 0.015, 0.0005, 2, true)), (std::vector<int>{2, 1, 0, 3, 2}));
+}
+
+TEST(PalmPath, ASquareSearchWithNoCentreIsAnError) {
+  const HandModel model = load_hand_model(IJPF_SOURCE_DIR "/urdf/model_o.urdf");
+  const ObjectModel object = load_object_model(IJPF_SOURCE_DIR "/urdf/objects/yellow_pear.urdf");
+  SquareSearch search;
+  search.centres.clear();
+  EXPECT_THROW(search_square(model, object, WorldSettings(), GraspSettings(), PalmPathSettings(), search),
+               std::invalid_argument);
 }
 
 TEST(PalmPath, CarriesTheCylinderThreeMillimetresAndBack) {

@@ -69,8 +69,9 @@ struct SquareSearch {
   // order, outermost: the grasp first. Empty is an error. The pear's reach from its grasp is
   // 7.3 mm toward +x +y and 16 to 20 mm toward -x and -y (`ijpf bench reach --directions 16`), so
   // a square centred on its grasp puts one corner (10.6 mm out) past the edge of its workspace:
-  // whether a try gets round it then turns on the last bits of the arithmetic (gravity scaled by
-  // 1 +- 1e-13 completed 2 of 6 such searches, BENCHMARKS.md). Moved 2 or 3 mm toward -x -y the
+  // whether a try gets round it then turns on the last bits of the arithmetic (on the twin with
+  // gravity scaled by 1 to 1 + 1e-11, 2 of 6 such searches completed; BENCHMARKS.md, "How far
+  // the grasps carry the POM"). Moved 2 or 3 mm toward -x -y the
   // square lies inside it: with these centres the search completed for all eight objects at the
   // shipped solver settings and at 30 warm-started iterations, each with gravity scaled by 1,
   // 1 +- 1e-13 and 1 + 1e-12 or 1 - 1e-12 (8 searches).
