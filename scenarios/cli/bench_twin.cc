@@ -175,7 +175,8 @@ int bench_reach(const ReachOptions& o) {
       int n = 0;
       const sim::SquareCrossing sc = sim::search_square(
           model, object, ws, o.twin.grasp, ps, search, [&](const sim::SquareTry& t) {
-            std::fprintf(stderr, "%s: square try %d (centre %+.1f, %+.1f mm, squeeze %g N, from corner %d%s): %d/%d waypoints\n",
+            std::fprintf(stderr,
+                         "%s: square try %d (centre %+.1f, %+.1f mm, squeeze %g N, from corner %d%s): %d/%d waypoints\n",
                          name.c_str(), ++n, 1e3 * t.centre.x(), 1e3 * t.centre.y(), t.squeeze_tension, t.first_corner,
                          t.clockwise ? ", clockwise" : "", t.result.waypoints_reached, t.waypoints);
           });

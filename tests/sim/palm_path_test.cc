@@ -111,7 +111,8 @@ TEST_P(SquareWorkspace, SomeSequenceCarriesThePomRoundAFifteenMillimetreSquare) 
   const SquareSearch search;
   const SquareCrossing sc = search_square(model, object, ws, GraspSettings(), PalmPathSettings(), search);
   const SquareTry& t = sc.best;
-  std::printf("%s: %d of %d waypoints, %d %s (centre %+.0f, %+.0f mm, squeeze %g N, from corner %d%s), worst error %.2f mm\n",
+  std::printf("%s: %d of %d waypoints, %d %s (centre %+.0f, %+.0f mm, squeeze %g N, from corner %d%s), "
+              "worst error %.2f mm\n",
               GetParam(), t.result.waypoints_reached, t.waypoints, sc.tries, sc.tries == 1 ? "try" : "tries",
               1e3 * t.centre.x(), 1e3 * t.centre.y(), t.squeeze_tension, t.first_corner,
               t.clockwise ? ", clockwise" : "", 1e3 * t.result.worst_error);

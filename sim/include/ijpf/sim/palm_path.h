@@ -66,15 +66,14 @@ struct SquareSearch {
   std::vector<int> first_corners = {0, 1, 2, 3};
   bool both_ways = true;
   // Where the square is centred, relative to the grasp's POM (m, palm frame), tried in this
-  // order, outermost: the grasp first. Empty is an error. The pear's reach from its grasp is
-  // 7.3 mm toward +x +y and 16 to 20 mm toward -x and -y (`ijpf bench reach --directions 16`), so
-  // a square centred on its grasp puts one corner (10.6 mm out) past the edge of its workspace:
-  // whether a try gets round it then turns on the last bits of the arithmetic (on the twin with
-  // gravity scaled by 1 to 1 + 1e-11, 2 of 6 such searches completed; BENCHMARKS.md, "How far
-  // the grasps carry the POM"). Moved 2 or 3 mm toward -x -y the
-  // square lies inside it: with these centres the search completed for all eight objects at the
-  // shipped solver settings and at 30 warm-started iterations, each with gravity scaled by 1,
-  // 1 +- 1e-13 and 1 + 1e-12 or 1 - 1e-12 (8 searches).
+  // order, outermost: the grasp first. Empty is an error. The pear reaches 7.2 to 8.8 mm from its
+  // grasp toward +x +y and 16 to 20 mm toward -x and -y (`ijpf bench reach --directions 16`), so
+  // a square centred on its grasp puts one corner (10.6 mm out) past the edge of its workspace,
+  // and whether a try gets round it turns on the last bits of the arithmetic: on the twin with
+  // gravity scaled by 1 to 1 + 1e-11, 2 of 6 such searches completed (BENCHMARKS.md, "How far
+  // the grasps carry the POM"). Moved 2 or 3 mm toward -x -y the square lies inside it: with
+  // these centres the search completed for all eight objects at the old and the shipped solver
+  // settings, each with gravity scaled by 1, 1 +- 1e-13 and 1 + 1e-12 or 1 - 1e-12 (8 searches).
   std::vector<Eigen::Vector2d> centres = {Eigen::Vector2d::Zero(), Eigen::Vector2d(-0.002, -0.002),
                                           Eigen::Vector2d(-0.003, -0.003)};
 };
