@@ -36,3 +36,6 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 # The twin server's camera stream (MJPEG over HTTP): cpp-httplib, Debian's HTTP server library,
 # rather than a hand-written one (request parsing, keep-alive, a thread per client).
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# Tracking videos (hal/src/video.cc): FFmpeg's libraries directly, for x264's preset, which
+# OpenCV's VideoWriter cannot set (BENCHMARKS.md, issue 15). Debian's libavcodec has libx264.
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)

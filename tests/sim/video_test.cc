@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
@@ -30,6 +31,7 @@ TEST(TrackingVideo, WrittenHeadlessAndReadBack) {
   const Eigen::Isometry3d X_PC = palm_camera_pose(world);
   const std::string path = ::testing::TempDir() + "ijpf_tracking_" + std::to_string(getpid()) + ".mp4";
   std::vector<Eigen::Vector3d> goal, pom;
+  std::vector<cv::Mat> written;
   const int n = 24;
   {
     hal::VideoFile video(path, 2 * cam.width, cam.height, 12);
@@ -47,8 +49,11 @@ TEST(TrackingVideo, WrittenHeadlessAndReadBack) {
       cv::Mat both;
       cv::hconcat(palm, renderer.render(twin_scene(world, true), outside_camera_pose(), cam), both);
       video.write(both);
+      written.push_back(both);
     }
     EXPECT_EQ(video.frames(), n);
+    // Debian's libavcodec is built with x264: the video is H.264, as the design says.
+    EXPECT_EQ(video.codec(), "avc1");
     std::printf("codec %s\n", video.codec().c_str());
   }
   EXPECT_GE(pom.size(), static_cast<std::size_t>(n - 1));
@@ -56,12 +61,20 @@ TEST(TrackingVideo, WrittenHeadlessAndReadBack) {
   ASSERT_TRUE(in.isOpened()) << path;
   int read = 0;
   cv::Mat frame;
+  double worst_psnr = 1e9;
   while (in.read(frame)) {
     EXPECT_EQ(frame.cols, 2 * cam.width);
     EXPECT_EQ(frame.rows, cam.height);
+    // Each frame read back is the one written, colours in their channels: H.264 at CRF 23 keeps
+    // rendered scenes above 30 dB PSNR (a swapped red and blue, or a frame out of order, falls
+    // far below).
+    if (read < n && frame.size() == written[read].size())
+      worst_psnr = std::min(worst_psnr, cv::PSNR(frame, written[read]));
     ++read;
   }
   EXPECT_EQ(read, n);
+  EXPECT_GT(worst_psnr, 30.0);
+  std::printf("worst PSNR %.1f dB\n", worst_psnr);
   std::remove(path.c_str());
 }
 
@@ -72,6 +85,18 @@ TEST(TrackingVideo, OddSizesAreAnError) {
     FAIL() << "an odd width was accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("odd.mp4"), std::string::npos) << e.what();
+  }
+}
+
+// A video that cannot be created (its directory does not exist) is an error naming the file, and
+// nothing is left behind.
+TEST(TrackingVideo, UncreatableFileIsAnError) {
+  const std::string path = ::testing::TempDir() + "no-such-directory/tracking.mp4";
+  try {
+    hal::VideoFile video(path, 640, 480, 30);
+    FAIL() << "a video was opened in a directory that does not exist";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no-such-directory"), std::string::npos) << e.what();
   }
 }
 

@@ -1,6 +1,6 @@
 // Tracking videos: the in-palm view with the detected tag's outline, the goal path (red) and the
-// POM's path (green) drawn over it, optionally beside an outside view; written with OpenCV's
-// VideoWriter (H.264, `avc1`, through Debian's ffmpeg), headless.
+// POM's path (green) drawn over it, optionally beside an outside view; written headless as H.264
+// in MP4 through Debian's libavcodec and libavformat (x264 at its "veryfast" preset, CRF 23).
 #pragma once
 
 #include <Eigen/Core>
@@ -25,7 +25,8 @@ void draw_tracking_overlay(cv::Mat* image, const CameraIntrinsics& camera, const
 class VideoFile {
  public:
   // Throws std::runtime_error naming the path when no writer opens (H.264 first, then MPEG-4
-  // part 2). Width and height must be even (H.264).
+  // part 2 where libavcodec lacks x264) or the file cannot be created. Width and height must be
+  // even (H.264).
   VideoFile(const std::string& path, int width, int height, double fps);
   ~VideoFile();  // closes (and renames) if still open
   VideoFile(const VideoFile&) = delete;
@@ -35,7 +36,7 @@ class VideoFile {
   void write(const cv::Mat& frame);
   void close();
   int frames() const;
-  const std::string& codec() const;  // the FourCC that opened
+  const std::string& codec() const;  // the FourCC of the encoder used: "avc1" or "mp4v"
 
  private:
   struct Impl;
