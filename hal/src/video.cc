@@ -98,6 +98,10 @@ struct VideoFile::Impl {
       const int r = avcodec_receive_packet(encoder, packet);
       if (r == AVERROR(EAGAIN) || r == AVERROR_EOF) return;
       check(r, "the encoder failed");
+      // Each frame lasts one frame period. x264 leaves the duration unset, and the MP4 muxer then
+      // gives the last sample none: its edit list (which hides the B-frames' delay) ends a frame
+      // early and a reader drops the last frame.
+      if (packet->duration <= 0) packet->duration = 1;
       av_packet_rescale_ts(packet, encoder->time_base, stream->time_base);
       packet->stream_index = stream->index;
       check(av_interleaved_write_frame(format, packet), "could not write a packet");

@@ -34,7 +34,9 @@ TEST(TrackingVideo, WrittenHeadlessAndReadBack) {
   std::vector<cv::Mat> written;
   const int n = 24;
   {
-    hal::VideoFile video(path, 2 * cam.width, cam.height, 12);
+    // At a run's frame rate: one frame per 0.12 s control period, 8 1/3 frames a second, which
+    // no MP4 timescale holds exactly (a rate where the last frame was lost on reading back).
+    hal::VideoFile video(path, 2 * cam.width, cam.height, 1.0 / 0.12);
     const Eigen::Vector3d start = (X_PC.inverse() * world.pom_pose()).translation();
     for (int k = 0; k < n; ++k) {
       // A small circle as the goal; the thumb winds and unwinds.
