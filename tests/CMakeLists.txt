@@ -38,6 +38,14 @@ target_compile_definitions(ijpf_sim_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOU
 target_link_libraries(ijpf_sim_tests PRIVATE ijpf::sim ijpf::filter GTest::gtest_main ijpf_options)
 gtest_discover_tests(ijpf_sim_tests PROPERTIES LABELS sim DISCOVERY_TIMEOUT 60)
 
+# The twin's contact solver against Coulomb friction and Bullet's stock solver (label sim). It
+# sees Bullet's types, which stay inside sim/ otherwise.
+add_executable(ijpf_contact_solver_tests sim/cone_friction_solver_test.cc)
+target_compile_definitions(ijpf_contact_solver_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(ijpf_contact_solver_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
+target_link_libraries(ijpf_contact_solver_tests PRIVATE ijpf::sim ijpf::filter PkgConfig::BULLET64 GTest::gtest_main ijpf_options)
+gtest_discover_tests(ijpf_contact_solver_tests PROPERTIES LABELS sim DISCOVERY_TIMEOUT 60)
+
 # The renderer and the tracker on rendered images (label sim: OSMesa).
 add_executable(ijpf_camera_tests sim/renderer_test.cc sim/sim_hand_test.cc sim/twin_camera_test.cc sim/video_test.cc)
 target_compile_definitions(ijpf_camera_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -223,8 +223,10 @@ void add_bench_twin(CLI::App& bench, Run* run) {
   t->add_option("--solver-iterations", o->world.solver_iterations, "Solver iterations per step")
       ->check(CLI::Range(1, 1000))->capture_default_str();
   t->add_option("--solver", o->world.solver,
-                "Contact solver: si (sequential impulses, the twin's) or mlcp (Bullet's MLCP, Dantzig; for comparison)")
-      ->check(CLI::IsMember({"si", "mlcp"}));
+                "Contact solver: si (sequential impulses, the twin's), bullet-si (Bullet's stock solver, "
+                "whose cone projection takes atan2), si-atan2 (the twin's with Bullet's projection: "
+                "bullet-si bit for bit) or mlcp (Bullet's MLCP, Dantzig); all but si for comparison")
+      ->check(CLI::IsMember({"si", "si-atan2", "bullet-si", "mlcp"}));
   t->add_flag("--warm-start,!--no-warm-start", o->world.articulated_warmstarting,
               "Start each step's contact impulses from the last step's (the twin's default), or not")
       ->capture_default_str();

@@ -19,6 +19,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "cone_friction_solver.h"
 #include "ijpf/hal/profile.h"
 
 #ifndef BT_USE_DOUBLE_PRECISION
@@ -182,9 +183,13 @@ HandWorld::HandWorld(const HandModel& model, const WorldSettings& s)
     m.dantzig = std::make_unique<btDantzigSolver>();
     m.solver = std::make_unique<btMultiBodyMLCPConstraintSolver>(m.dantzig.get());
   } else if (s.solver == "si") {
+    m.solver = std::make_unique<ConeFrictionSolver>();
+  } else if (s.solver == "si-atan2") {
+    m.solver = std::make_unique<ConeFrictionSolver>(/*use_atan2=*/true);
+  } else if (s.solver == "bullet-si") {
     m.solver = std::make_unique<btMultiBodyConstraintSolver>();
   } else {
-    throw std::invalid_argument("solver must be si or mlcp, got " + s.solver);
+    throw std::invalid_argument("solver must be si, si-atan2, bullet-si or mlcp, got " + s.solver);
   }
   m.world = std::make_unique<btMultiBodyDynamicsWorld>(m.dispatcher.get(), m.broadphase.get(),
                                                        m.solver.get(), m.config.get());

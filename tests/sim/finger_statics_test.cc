@@ -242,8 +242,9 @@ TEST(FingerStatics, AServoZeroOffsetIsASlackAngleShift) {
                std::invalid_argument);
 }
 
-// The contact solver is named, not guessed: only Bullet's sequential impulses ("si", the twin's)
-// and its MLCP solver ("mlcp", kept for comparison) are known.
+// The contact solver is named, not guessed: only the twin's sequential impulses ("si"), Bullet's
+// stock ones ("bullet-si", and "si-atan2" that reproduces them) and Bullet's MLCP solver ("mlcp"),
+// kept for comparison, are known.
 TEST(FingerStatics, AnUnknownContactSolverIsRefused) {
   const HandModel model = load_hand_model(kUrdf);
   for (const char* name : {"", "SI", "pgs"}) {
@@ -251,7 +252,7 @@ TEST(FingerStatics, AnUnknownContactSolverIsRefused) {
     s.solver = name;
     EXPECT_THROW(HandWorld(model, s), std::invalid_argument) << name;
   }
-  for (const char* name : {"si", "mlcp"}) {
+  for (const char* name : {"si", "si-atan2", "bullet-si", "mlcp"}) {
     WorldSettings s;
     s.solver = name;
     EXPECT_NO_THROW(HandWorld(model, s)) << name;

@@ -44,8 +44,15 @@ struct WorldSettings {
   // velocity change of an iteration is below this (Bullet's least-squares residual threshold,
   // (m/s)^2); 0 runs every iteration.
   double residual_threshold = 0.0;
-  // The contact solver: "si", Bullet's sequential impulses (the twin's), or "mlcp", Bullet's
-  // mixed LCP solver with Dantzig's method, for measurement only (`ijpf bench twin --solver`). It is
+  // The contact solver:
+  // - "si", the twin's: Bullet's multibody sequential impulses, with each contact's friction
+  //   projected onto its cone by a square root where Bullet takes atan2, sin and cos (the same
+  //   projection to rounding; physics 15% to 18% cheaper, BENCHMARKS.md issue 15);
+  // - "bullet-si", Bullet's btMultiBodyConstraintSolver as shipped, and "si-atan2", the twin's
+  //   iteration with Bullet's trigonometric projection, which reproduces "bullet-si" bit for bit
+  //   (a test): both kept to check "si" against;
+  // - "mlcp", Bullet's mixed LCP solver with Dantzig's method, for measurement only (`ijpf bench
+  //   twin --solver`). It is
   // 1.5 to 2.4 times as fast, but it solves a different contact model: Bullet's multibody MLCP
   // leaves out the torsional (spinning) friction rows and bounds friction by a box, not a cone.
   // Its Jacobians are 15% (at most 42%) from the converged solve, where these settings are 2.2%.
