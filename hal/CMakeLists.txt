@@ -8,7 +8,7 @@ target_include_directories(ijpf_hal
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(ijpf_hal
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE apriltag::apriltag opencv_imgproc opencv_calib3d opencv_videoio PkgConfig::LIBAV yaml-cpp ijpf_options)
+  PRIVATE apriltag::apriltag opencv_imgproc opencv_calib3d PkgConfig::LIBAV yaml-cpp ijpf_options)
 install(TARGETS ijpf_hal EXPORT ijpfTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
