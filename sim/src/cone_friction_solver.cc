@@ -130,6 +130,9 @@ btScalar ConeFrictionSolver::resolve_row(btMultiBodySolverConstraint& c) {
   return delta / c.m_jacDiagABInv;
 }
 
+// unclamped_delta and apply write a row's two sides out in full, A then B, as Bullet does. They
+// are the solver's inner loop: a helper taking one side (its multibody, indices and vectors in a
+// struct) gave the same bits but made `bench twin` 1.2 times slower (2026-12-22, AMD EPYC).
 btScalar ConeFrictionSolver::unclamped_delta(const btMultiBodySolverConstraint& c) {
   btScalar delta = c.m_rhs - btScalar(c.m_appliedImpulse) * c.m_cfm;
   // The row's velocity from the deltas applied so far: J . dv on a multibody side, the normal and

@@ -47,7 +47,7 @@ struct WorldSettings {
   // The contact solver:
   // - "si", the twin's: Bullet's multibody sequential impulses, with each contact's friction
   //   projected onto its cone by a square root where Bullet takes atan2, sin and cos (the same
-  //   projection to rounding; physics 15% to 18% cheaper, BENCHMARKS.md issue 15);
+  //   projection to rounding; `bench twin` 1.20 to 1.25 times as fast, BENCHMARKS.md issue 15);
   // - "bullet-si", Bullet's btMultiBodyConstraintSolver as shipped, and "si-atan2", the twin's
   //   iteration with Bullet's trigonometric projection, which reproduces "bullet-si" bit for bit
   //   (a test): both kept to check "si" against;
