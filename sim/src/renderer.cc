@@ -2,8 +2,10 @@
 
 // OSMesa with Mesa's compatibility profile: the fixed-function pipeline is all this needs
 // (llvmpipe renders it in software; no display, no GLX).
+#define GL_GLEXT_PROTOTYPES 1  // buffer objects (GL 1.5), which libOSMesa exports
 #include <GL/osmesa.h>
 #include <GL/gl.h>
+#include <GL/glext.h>
 #include <apriltag/tag36h11.h>
 
 #include "ijpf/filter/rng.h"
@@ -11,6 +13,8 @@
 #include <Eigen/SVD>
 
 #include <algorithm>
+#include <array>
+#include <cstring>
 #include <cmath>
 #include <map>
 #ifdef __SSE2__
@@ -23,9 +27,16 @@
 namespace ijpf::sim {
 namespace {
 
-// A triangle mesh with normals, drawn with client-side arrays.
+// A triangle mesh with normals: built as a list of triangles, drawn from buffer objects with
+// each distinct vertex (position and normal, bit for bit) stored once and the triangles as
+// indices into them. The same triangles with the same values, so the same pixels, but llvmpipe
+// transforms and lights a sphere's 1,225 vertices instead of 6,912 every frame (the hand's
+// three spheres were most of the vertex work of a frame, for mostly a window that does not
+// show them).
 struct Mesh {
-  std::vector<float> vertices, normals;  // xyz per vertex
+  std::vector<float> vertices, normals;  // xyz per vertex, three vertices per triangle
+  GLuint vertex_buffer = 0, normal_buffer = 0, index_buffer = 0;
+  GLsizei vertex_count = 0, index_count = 0;
   void add(const Eigen::Vector3d& v, const Eigen::Vector3d& n) {
     for (int i = 0; i < 3; ++i) {
       vertices.push_back(static_cast<float>(v[i]));
@@ -172,11 +183,32 @@ void multiply(const Eigen::Isometry3d& X) {
   glMultMatrixd(M.data());  // column-major, as GL wants
 }
 
+// An OSMesa context and the framebuffer it renders into. OSMesa (Mesa 22) keeps one framebuffer
+// per context and, whenever OSMesaMakeCurrent is given another size, frees it and makes a new
+// one, which llvmpipe clears page by fresh page: 29 ms for the whole palm frame at 2 x
+// supersampling, 2.5 ms for a 320 x 320 window, where drawing the window takes 4 ms. So a
+// framebuffer, once made, is kept, and a frame is drawn in its top-left corner (the viewport).
+struct Target {
+  OSMesaContext context = nullptr;
+  std::vector<uint8_t> buffer;  // RGBA, width x height, row 0 at the top
+  int width = 0, height = 0;    // px of the framebuffer (supersampled)
+  Target() = default;
+  Target(const Target&) = delete;
+  Target& operator=(const Target&) = delete;
+  ~Target() {
+    if (context) OSMesaDestroyContext(context);
+  }
+};
+
 }  // namespace
 
 struct Renderer::Impl {
-  OSMesaContext context = nullptr;
-  std::vector<uint8_t> buffer;
+  // Two contexts sharing their textures and buffer objects: one for whole frames (their size fixed by the camera),
+  // one for windows (its framebuffer grown to the largest window that needs it, and made
+  // anew smaller only when a window needs less than half of it), so that a run that reads
+  // windows and now and then a whole frame, or a video's whole frames and a window, never makes
+  // a framebuffer anew.
+  Target whole, window;
   cv::Mat reduced;  // the buffer at the camera's resolution, RGBA, kept between frames
   int supersampling = 2;
   filter::Rng rng;
@@ -188,9 +220,6 @@ struct Renderer::Impl {
   double tag_extent = 10.0 / 8.0;
   int tag_texels = 160;  // the tag texture's side
 
-  ~Impl() {
-    if (context) OSMesaDestroyContext(context);
-  }
   GLuint texture_of(int id) {
     auto it = tag_textures.find(id);
     if (it != tag_textures.end()) return it->second;
@@ -212,10 +241,46 @@ struct Renderer::Impl {
   }
   cv::Mat render(const std::vector<Drawable>& scene, const Eigen::Isometry3d& X_WC,
                  const hal::CameraIntrinsics& camera, const ImageEffects& fx, const cv::Rect& region);
-  void draw(const Mesh& m) {
-    glVertexPointer(3, GL_FLOAT, 0, m.vertices.data());
-    glNormalPointer(GL_FLOAT, 0, m.normals.data());
-    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(m.vertices.size() / 3));
+  // The buffer objects of a mesh, made at its first draw (a context must be current; the two
+  // contexts share them).
+  static void upload(Mesh* m) {
+    std::map<std::array<uint32_t, 6>, uint32_t> seen;
+    std::vector<float> vertices, normals;
+    std::vector<uint32_t> indices;
+    for (std::size_t i = 0; i < m->vertices.size(); i += 3) {
+      std::array<uint32_t, 6> key;
+      std::memcpy(key.data(), &m->vertices[i], 3 * sizeof(float));
+      std::memcpy(key.data() + 3, &m->normals[i], 3 * sizeof(float));
+      const auto [it, fresh] = seen.emplace(key, static_cast<uint32_t>(vertices.size() / 3));
+      if (fresh) {
+        vertices.insert(vertices.end(), &m->vertices[i], &m->vertices[i] + 3);
+        normals.insert(normals.end(), &m->normals[i], &m->normals[i] + 3);
+      }
+      indices.push_back(it->second);
+    }
+    GLuint b[3];
+    glGenBuffers(3, b);
+    m->vertex_buffer = b[0], m->normal_buffer = b[1], m->index_buffer = b[2];
+    glBindBuffer(GL_ARRAY_BUFFER, m->vertex_buffer);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)), vertices.data(), GL_STATIC_DRAW);
+    glBindBuffer(GL_ARRAY_BUFFER, m->normal_buffer);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(normals.size() * sizeof(float)), normals.data(), GL_STATIC_DRAW);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m->index_buffer);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(uint32_t)), indices.data(),
+                 GL_STATIC_DRAW);
+    m->vertex_count = static_cast<GLsizei>(vertices.size() / 3);
+    m->index_count = static_cast<GLsizei>(indices.size());
+  }
+  void draw(Mesh& m) {
+    if (m.index_buffer == 0) upload(&m);
+    glBindBuffer(GL_ARRAY_BUFFER, m.vertex_buffer);
+    glVertexPointer(3, GL_FLOAT, 0, nullptr);
+    glBindBuffer(GL_ARRAY_BUFFER, m.normal_buffer);
+    glNormalPointer(GL_FLOAT, 0, nullptr);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.index_buffer);
+    glDrawRangeElements(GL_TRIANGLES, 0, m.vertex_count - 1, m.index_count, GL_UNSIGNED_INT, nullptr);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
   }
 };
 
@@ -226,8 +291,9 @@ Renderer::Renderer(std::uint64_t seed, int supersampling) : impl_(std::make_uniq
   m.supersampling = supersampling;
   const int attributes[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24,
                             OSMESA_PROFILE, OSMESA_COMPAT_PROFILE, 0};
-  m.context = OSMesaCreateContextAttribs(attributes, nullptr);
-  if (m.context == nullptr)
+  m.whole.context = OSMesaCreateContextAttribs(attributes, nullptr);
+  if (m.whole.context != nullptr) m.window.context = OSMesaCreateContextAttribs(attributes, m.whole.context);
+  if (m.whole.context == nullptr || m.window.context == nullptr)
     throw std::runtime_error("renderer: OSMesa could not create a compatibility context");
   m.box = unit_box();
   m.cylinder = unit_cylinder(64);
@@ -260,31 +326,30 @@ cv::Mat Renderer::Impl::render(const std::vector<Drawable>& scene, const Eigen::
   const cv::Rect image(0, 0, camera.width, camera.height);
   const bool whole = region == image;
   // What is drawn: the region, and around it what its blur reaches (OpenCV's 8-bit Gaussian
-  // kernel reaches 3 sigma; one pixel more), within the image; its sides then rounded up to 32
-  // pixels (within the image), so that a window that changes size by a few pixels from frame to
-  // frame keeps the same framebuffer: OSMesa reallocates and clears it, page by fresh page,
-  // whenever its size changes.
+  // kernel reaches 3 sigma; one pixel more), within the image.
   const int reach = fx.blur_sigma > 0 ? static_cast<int>(std::ceil(3 * fx.blur_sigma)) + 1 : 0;
-  cv::Rect drawn = image;
-  if (!whole) {
-    drawn = cv::Rect(region.x - reach, region.y - reach, region.width + 2 * reach, region.height + 2 * reach) & image;
-    auto round_up = [](int* start, int* length, int limit) {
-      const int q = std::min(limit, (*length + 31) / 32 * 32);
-      *start = std::clamp(*start - (q - *length) / 2, 0, limit - q);
-      *length = q;
-    };
-    round_up(&drawn.x, &drawn.width, image.width);
-    round_up(&drawn.y, &drawn.height, image.height);
-  }
+  const cv::Rect drawn =
+      whole ? image
+            : cv::Rect(region.x - reach, region.y - reach, region.width + 2 * reach, region.height + 2 * reach) & image;
   const int ss = m.supersampling;
   const int W = drawn.width * ss, H = drawn.height * ss;
-  m.buffer.resize(static_cast<std::size_t>(W) * H * 4);
-  if (!OSMesaMakeCurrent(m.context, m.buffer.data(), GL_UNSIGNED_BYTE, W, H))
-    throw std::runtime_error("renderer: OSMesaMakeCurrent failed for " + std::to_string(W) + " x " +
-                             std::to_string(H));
+  Target& t = whole ? m.whole : m.window;
+  if (W > t.width || H > t.height || 2.0 * W * H < 1.0 * t.width * t.height) {
+    // Sides in steps of 64 px (llvmpipe's tiles), within the supersampled image, so that a
+    // window growing a few pixels a frame is not a new framebuffer each time.
+    t.width = whole ? W : std::min(image.width * ss, (W + 63) / 64 * 64);
+    t.height = whole ? H : std::min(image.height * ss, (H + 63) / 64 * 64);
+    t.buffer.resize(static_cast<std::size_t>(t.width) * t.height * 4);
+  }
+  if (!OSMesaMakeCurrent(t.context, t.buffer.data(), GL_UNSIGNED_BYTE, t.width, t.height))
+    throw std::runtime_error("renderer: OSMesaMakeCurrent failed for " + std::to_string(t.width) + " x " +
+                             std::to_string(t.height));
   OSMesaPixelStore(OSMESA_Y_UP, 0);  // row 0 at the top: the buffer maps straight onto cv::Mat
 
-  glViewport(0, 0, W, H);
+  // The frame in the framebuffer's top-left W x H (GL counts rows from the bottom). The clear
+  // takes the whole framebuffer, at most twice the frame: a scissor to the frame made llvmpipe
+  // 0.3 to 0.5 ms a frame slower.
+  glViewport(0, t.height - H, W, H);
   glClearColor(0.35f, 0.37f, 0.40f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
@@ -397,7 +462,7 @@ cv::Mat Renderer::Impl::render(const std::vector<Drawable>& scene, const Eigen::
   // Down to the camera's pixels, then to BGR: the area average is per channel, so averaging the
   // RGBA buffer and dropping alpha after gives the same bytes as converting first, on a quarter
   // of the pixels (at 2 x supersampling).
-  cv::Mat rgba(H, W, CV_8UC4, m.buffer.data()), small;
+  cv::Mat rgba(H, W, CV_8UC4, t.buffer.data(), static_cast<std::size_t>(t.width) * 4), small;
   if (ss > 1) {
     cv::resize(rgba, m.reduced, drawn.size(), 0, 0, cv::INTER_AREA);
     cv::cvtColor(m.reduced, small, cv::COLOR_RGBA2BGR);

@@ -404,6 +404,50 @@ TEST(Renderer, AWindowHasTheWholeFramesPixelsAndBlackAroundThem) {
                std::invalid_argument);
 }
 
+// The renderer keeps its framebuffers between frames (OSMesa would otherwise make one anew at
+// each change of size): a whole frame in one, windows in the top-left corner of another that
+// grows to the largest window. What a frame shows is then its own scene alone, whatever was drawn
+// before: a window drawn after a larger one and after whole frames has its own pixels (to the
+// round-off of the test above), an empty scene's window is the background in every pixel, and a
+// whole frame is the same bytes before and after windows of every size.
+TEST(Renderer, AFrameShowsNothingOfTheFramesDrawnBeforeIt) {
+  const hal::CameraIntrinsics cam;
+  Eigen::Isometry3d X_CT = Eigen::Isometry3d::Identity();
+  X_CT.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.5, 1, 0).normalized()).toRotationMatrix();
+  X_CT.translation() = Eigen::Vector3d(0.004, -0.006, 0.07);
+  const std::vector<Drawable> scene = printed_tag(X_CT, 0.015, 7, 0.022);
+  Renderer renderer(5, 2);
+  const cv::Mat whole_first = renderer.render(scene, Eigen::Isometry3d::Identity(), cam);
+  // The small window first in a framebuffer made for it; after the large one and a whole frame,
+  // in the corner of the medium one's framebuffer (more than half of which it covers, so that
+  // framebuffer is kept for it).
+  const cv::Rect small(250, 170, 150, 120), medium(230, 150, 180, 150), large(60, 40, 520, 400);
+  const cv::Mat small_first = renderer.render(scene, Eigen::Isometry3d::Identity(), cam, {}, small);
+  renderer.render(scene, Eigen::Isometry3d::Identity(), cam, {}, large);
+  renderer.render(scene, Eigen::Isometry3d::Identity(), cam);
+  renderer.render(scene, Eigen::Isometry3d::Identity(), cam, {}, medium);
+  const cv::Mat small_again = renderer.render(scene, Eigen::Isometry3d::Identity(), cam, {}, small);
+  cv::Mat diff;
+  cv::absdiff(small_again(small), small_first(small), diff);
+  EXPECT_LE(cv::mean(diff.reshape(1))[0], 0.2);
+  EXPECT_LE(cv::countNonZero(diff.reshape(1) > 3), static_cast<int>(0.001 * diff.total() * 3));
+  // Nothing in view: the background's colour, the same in every pixel of a whole frame.
+  const cv::Mat empty_whole = renderer.render({}, Eigen::Isometry3d::Identity(), cam);
+  const cv::Vec3b background = empty_whole.at<cv::Vec3b>(0, 0);
+  cv::Mat other;
+  cv::compare(empty_whole.reshape(1), cv::Mat(empty_whole.size(), CV_8UC3, cv::Scalar(background[0], background[1], background[2])).reshape(1), other, cv::CMP_NE);
+  ASSERT_EQ(cv::countNonZero(other), 0);
+  renderer.render(scene, Eigen::Isometry3d::Identity(), cam, {}, large);
+  for (const cv::Rect& w : {small, large, cv::Rect(0, 0, 640, 200)}) {
+    const cv::Mat empty = renderer.render({}, Eigen::Isometry3d::Identity(), cam, {}, w);
+    cv::compare(empty(w).reshape(1), empty_whole(w).reshape(1), other, cv::CMP_NE);
+    EXPECT_EQ(cv::countNonZero(other), 0) << "window " << w;
+  }
+  const cv::Mat whole_again = renderer.render(scene, Eigen::Isometry3d::Identity(), cam);
+  cv::compare(whole_again.reshape(1), whole_first.reshape(1), other, cv::CMP_NE);
+  EXPECT_EQ(cv::countNonZero(other), 0);
+}
+
 // The tracker on the window it asked for: the same corners as on whole frames; when the tag has
 // left the window it is lost there (nothing is made of the black around it), and the whole
 // frame's search finds it again, as HandLoop's windowed reads do.
