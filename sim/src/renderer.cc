@@ -34,7 +34,7 @@ namespace {
 // three spheres were most of the vertex work of a frame, for mostly a window that does not
 // show them).
 struct Mesh {
-  std::vector<float> vertices, normals;  // xyz per vertex, three vertices per triangle
+  std::vector<float> vertices, normals;  // xyz per vertex, three per triangle, until uploaded
   GLuint vertex_buffer = 0, normal_buffer = 0, index_buffer = 0;
   GLsizei vertex_count = 0, index_count = 0;
   void add(const Eigen::Vector3d& v, const Eigen::Vector3d& n) {
@@ -203,11 +203,11 @@ struct Target {
 }  // namespace
 
 struct Renderer::Impl {
-  // Two contexts sharing their textures and buffer objects: one for whole frames (their size fixed by the camera),
-  // one for windows (its framebuffer grown to the largest window that needs it, and made
-  // anew smaller only when a window needs less than half of it), so that a run that reads
-  // windows and now and then a whole frame, or a video's whole frames and a window, never makes
-  // a framebuffer anew.
+  // Two contexts sharing their textures and buffer objects: one for whole frames (their size
+  // fixed by the camera), one for windows (its framebuffer grown to the largest window that
+  // needs it, and made anew smaller only when a window needs less than half of it), so that a
+  // run that reads windows and now and then a whole frame, or a video's whole frames and a
+  // window, never makes a framebuffer anew.
   Target whole, window;
   cv::Mat reduced;  // the buffer at the camera's resolution, RGBA, kept between frames
   int supersampling = 2;
@@ -258,18 +258,19 @@ struct Renderer::Impl {
       }
       indices.push_back(it->second);
     }
-    GLuint b[3];
-    glGenBuffers(3, b);
-    m->vertex_buffer = b[0], m->normal_buffer = b[1], m->index_buffer = b[2];
-    glBindBuffer(GL_ARRAY_BUFFER, m->vertex_buffer);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)), vertices.data(), GL_STATIC_DRAW);
-    glBindBuffer(GL_ARRAY_BUFFER, m->normal_buffer);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(normals.size() * sizeof(float)), normals.data(), GL_STATIC_DRAW);
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m->index_buffer);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(uint32_t)), indices.data(),
-                 GL_STATIC_DRAW);
+    auto buffer = [](GLenum target, const auto& data) {
+      GLuint id = 0;
+      glGenBuffers(1, &id);
+      glBindBuffer(target, id);
+      glBufferData(target, static_cast<GLsizeiptr>(data.size() * sizeof(data[0])), data.data(), GL_STATIC_DRAW);
+      return id;
+    };
+    m->vertex_buffer = buffer(GL_ARRAY_BUFFER, vertices);
+    m->normal_buffer = buffer(GL_ARRAY_BUFFER, normals);
+    m->index_buffer = buffer(GL_ELEMENT_ARRAY_BUFFER, indices);
     m->vertex_count = static_cast<GLsizei>(vertices.size() / 3);
     m->index_count = static_cast<GLsizei>(indices.size());
+    m->vertices = {}, m->normals = {};  // in the buffers now
   }
   void draw(Mesh& m) {
     if (m.index_buffer == 0) upload(&m);

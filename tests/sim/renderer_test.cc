@@ -434,8 +434,9 @@ TEST(Renderer, AFrameShowsNothingOfTheFramesDrawnBeforeIt) {
   // Nothing in view: the background's colour, the same in every pixel of a whole frame.
   const cv::Mat empty_whole = renderer.render({}, Eigen::Isometry3d::Identity(), cam);
   const cv::Vec3b background = empty_whole.at<cv::Vec3b>(0, 0);
+  const cv::Mat uniform(empty_whole.size(), CV_8UC3, cv::Scalar(background[0], background[1], background[2]));
   cv::Mat other;
-  cv::compare(empty_whole.reshape(1), cv::Mat(empty_whole.size(), CV_8UC3, cv::Scalar(background[0], background[1], background[2])).reshape(1), other, cv::CMP_NE);
+  cv::compare(empty_whole.reshape(1), uniform.reshape(1), other, cv::CMP_NE);
   ASSERT_EQ(cv::countNonZero(other), 0);
   renderer.render(scene, Eigen::Isometry3d::Identity(), cam, {}, large);
   for (const cv::Rect& w : {small, large, cv::Rect(0, 0, 640, 200)}) {
