@@ -4,7 +4,7 @@
 find_path(TINYXML_INCLUDE_DIR tinyxml.h REQUIRED)
 find_library(TINYXML_LIBRARY tinyxml REQUIRED)
 
-add_library(ijpf_sim src/cone_friction_solver.cc src/grasp.cc src/hand_model.cc src/kinematic_prior.cc src/hand_world.cc src/renderer.cc src/palm_path.cc src/sim_hand.cc src/twin_jacobian.cc)
+add_library(ijpf_sim src/cone_friction_solver.cc src/convex_union_shape.cc src/grasp.cc src/hand_model.cc src/kinematic_prior.cc src/hand_world.cc src/renderer.cc src/palm_path.cc src/sim_hand.cc src/twin_jacobian.cc)
 add_library(ijpf::sim ALIAS ijpf_sim)
 set_target_properties(ijpf_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
 target_include_directories(ijpf_sim

@@ -46,6 +46,14 @@ target_include_directories(ijpf_contact_solver_tests PRIVATE ${PROJECT_SOURCE_DI
 target_link_libraries(ijpf_contact_solver_tests PRIVATE ijpf::sim ijpf::filter PkgConfig::BULLET64 GTest::gtest_main ijpf_options)
 gtest_discover_tests(ijpf_contact_solver_tests PROPERTIES LABELS sim DISCOVERY_TIMEOUT 60)
 
+# The twin's joined collision shape against GJK distances from geometry (unit: no simulation).
+# It sees Bullet's types, as the contact solver's tests do.
+add_executable(ijpf_bullet_shape_tests sim/convex_union_shape_test.cc)
+target_compile_definitions(ijpf_bullet_shape_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(ijpf_bullet_shape_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
+target_link_libraries(ijpf_bullet_shape_tests PRIVATE ijpf::sim PkgConfig::BULLET64 GTest::gtest_main ijpf_options)
+gtest_discover_tests(ijpf_bullet_shape_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
 # The renderer and the tracker on rendered images (label sim: OSMesa).
 add_executable(ijpf_camera_tests sim/renderer_test.cc sim/sim_hand_test.cc sim/twin_camera_test.cc sim/video_test.cc)
 target_compile_definitions(ijpf_camera_tests PRIVATE IJPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

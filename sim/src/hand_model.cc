@@ -10,6 +10,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -18,6 +19,91 @@
 namespace ijpf::sim {
 
 HandModelError::HandModelError(const std::string& message) : std::runtime_error(filter::one_line(message)) {}
+
+double distance_outside(const CollisionShape& s, const Eigen::Vector3d& p_L) {
+  const Eigen::Vector3d p = s.X_LS.inverse() * p_L;  // in the shape's frame
+  switch (s.kind) {
+    case CollisionShape::Kind::kBox:
+      return (p.cwiseAbs() - s.size / 2).cwiseMax(0.0).norm();
+    case CollisionShape::Kind::kCylinder:  // axis z
+      return Eigen::Vector2d(std::max(0.0, std::hypot(p.x(), p.y()) - s.size.x()),
+                             std::max(0.0, std::abs(p.z()) - s.size.z() / 2))
+          .norm();
+    case CollisionShape::Kind::kSphere: return std::max(0.0, p.norm() - s.size.x());
+  }
+  return 0.0;
+}
+
+namespace {
+// Points on a shape's surface, link frame: a grid of each face.
+std::vector<Eigen::Vector3d> surface_points(const CollisionShape& s) {
+  std::vector<Eigen::Vector3d> out;
+  constexpr int kGrid = 8;     // intervals along a box face's edge, a cylinder's length
+  constexpr int kAround = 32;  // points around a cylinder or sphere
+  switch (s.kind) {
+    case CollisionShape::Kind::kBox: {
+      const Eigen::Vector3d h = s.size / 2;
+      for (int axis = 0; axis < 3; ++axis)
+        for (double side : {-1.0, 1.0})
+          for (int i = 0; i <= kGrid; ++i)
+            for (int j = 0; j <= kGrid; ++j) {
+              const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+              Eigen::Vector3d p;
+              p[axis] = side * h[axis];
+              p[a] = h[a] * (2.0 * i / kGrid - 1.0);
+              p[b] = h[b] * (2.0 * j / kGrid - 1.0);
+              out.push_back(p);
+            }
+      break;
+    }
+    case CollisionShape::Kind::kCylinder: {
+      const double r = s.size.x(), half = s.size.z() / 2;
+      for (int k = 0; k < kAround; ++k) {
+        const double c = std::cos(2 * M_PI * k / kAround), sn = std::sin(2 * M_PI * k / kAround);
+        for (int i = 0; i <= kGrid; ++i) out.emplace_back(r * c, r * sn, half * (2.0 * i / kGrid - 1.0));
+        for (int i = 1; i < 4; ++i)  // the caps' rings
+          for (double z : {-half, half}) out.emplace_back(r * i / 4 * c, r * i / 4 * sn, z);
+      }
+      out.emplace_back(0, 0, -half);
+      out.emplace_back(0, 0, half);
+      break;
+    }
+    case CollisionShape::Kind::kSphere: {
+      const double r = s.size.x();
+      for (int i = 0; i <= kAround / 2; ++i) {
+        const double lat = M_PI * i / (kAround / 2) - M_PI / 2;
+        for (int k = 0; k < kAround; ++k) {
+          const double lon = 2 * M_PI * k / kAround;
+          out.emplace_back(r * std::cos(lat) * std::cos(lon), r * std::cos(lat) * std::sin(lon), r * std::sin(lat));
+        }
+      }
+      break;
+    }
+  }
+  for (Eigen::Vector3d& p : out) p = s.X_LS * p;
+  return out;
+}
+}  // namespace
+
+ConvexityGap convexity_gap(const std::vector<CollisionShape>& shapes) {
+  ConvexityGap worst;
+  std::vector<std::vector<Eigen::Vector3d>> points;
+  for (const CollisionShape& s : shapes) points.push_back(surface_points(s));
+  for (std::size_t i = 0; i < shapes.size(); ++i)
+    for (std::size_t j = i + 1; j < shapes.size(); ++j)
+      for (const Eigen::Vector3d& a : points[i])
+        for (const Eigen::Vector3d& b : points[j])
+          for (int k = 1; k < 8; ++k) {
+            const Eigen::Vector3d x = a + (b - a) * (k / 8.0);
+            double d = std::numeric_limits<double>::infinity();
+            for (const CollisionShape& s : shapes) {
+              d = std::min(d, distance_outside(s, x));
+              if (d == 0.0) break;
+            }
+            if (d > worst.distance) worst.distance = d, worst.point = x;
+          }
+  return worst;
+}
 
 namespace {
 
@@ -116,6 +202,7 @@ LinkModel parse_link(const urdf::Link& link, const std::string& path) {
     }
     if (!(s.size.minCoeff() > 0.0))
       fail(path, where + " <collision>", "sizes must be > 0");
+    s.name = c->name;
     l.shapes.push_back(s);
   }
   return l;
@@ -349,6 +436,46 @@ ObjectModel load_object_model(const std::string& path) {
     if (g->Attribute("contact_height"))
       o.grasp_contact_height = number_attribute(g, "contact_height", path, where);
   }
+  int unions = 0;
+  for (const TiXmlElement* u = robot->FirstChildElement("ijpf:convex_union"); u != nullptr;
+       u = u->NextSiblingElement("ijpf:convex_union"), ++unions) {
+    const std::string where = "<ijpf:convex_union> (line " + std::to_string(u->Row()) + ")";
+    const char* text = u->Attribute("collisions");
+    if (text == nullptr) fail(path, where, "missing attribute collisions");
+    std::istringstream in(text);
+    std::vector<std::string> names;
+    for (std::string n; in >> n;) names.push_back(n);
+    if (names.size() < 2)
+      fail(path, where, std::string("collisions must name two or more of the link's <collision name=...>; got '") +
+                            text + "'");
+    std::vector<CollisionShape> members;
+    for (const std::string& n : names) {
+      int found = -1;
+      for (std::size_t i = 0; i < o.link.shapes.size(); ++i) {
+        if (o.link.shapes[i].name != n) continue;
+        if (found >= 0) fail(path, where, "two <collision> elements are named '" + n + "'");
+        found = static_cast<int>(i);
+      }
+      if (found < 0) fail(path, where, "no <collision name=\"" + n + "\"> in " + lwhere);
+      CollisionShape& shape = o.link.shapes[found];
+      if (shape.convex_union >= 0)
+        fail(path, where, "collision '" + n + "' is named twice or in another <ijpf:convex_union>");
+      shape.convex_union = unions;
+      members.push_back(shape);
+    }
+    // The twin simulates the hull of the shapes: it must be their union, or the object would
+    // be solid where it is not.
+    const ConvexityGap gap = convexity_gap(members);
+    if (gap.distance > 1e-6) {
+      std::ostringstream what;
+      what.precision(3);
+      what << "the union of '" << text << "' is not convex: the point (" << gap.point.x() * 1e3
+           << ", " << gap.point.y() * 1e3 << ", " << gap.point.z() * 1e3 << ") mm between them is "
+           << gap.distance * 1e3 << " mm outside every one of them; join only shapes whose union is convex";
+      fail(path, where, what.str());
+    }
+  }
+
   const TiXmlElement* pom = robot->FirstChildElement("ijpf:pom");
   if (pom == nullptr)
     fail(path, "<robot>", "no <ijpf:pom>: an object needs its tag and point of manipulation");

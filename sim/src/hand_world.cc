@@ -20,6 +20,7 @@
 #include <stdexcept>
 
 #include "cone_friction_solver.h"
+#include "convex_union_shape.h"
 #include "ijpf/hal/profile.h"
 
 #ifndef BT_USE_DOUBLE_PRECISION
@@ -65,15 +66,18 @@ Eigen::Isometry3d principal_frame(const LinkModel& link, Eigen::Vector3d* moment
   return X;
 }
 
-// A compound of the link's shapes in its Bullet frame X_LB; the children go to `children`
+// A compound of the link's shapes in its Bullet frame X_LB; the shapes go to `children`
 // (Bullet's compound does not own them). Margins of 1 mm for centimetre objects and
-// sub-millimetre motion (twin-notes.md).
+// sub-millimetre motion (twin-notes.md). The shapes of one <ijpf:convex_union> are one child, a
+// ConvexUnionShape at their mean position.
 std::unique_ptr<btCompoundShape> make_compound(
     const std::vector<CollisionShape>& shapes, const Eigen::Isometry3d& X_LB,
     std::vector<std::unique_ptr<btCollisionShape>>* children) {
+  constexpr double kMargin = 0.001;
   auto compound = std::make_unique<btCompoundShape>();
+  std::vector<std::vector<ConvexUnionShape::Child>> unions;
   for (const CollisionShape& cs : shapes) {
-    std::unique_ptr<btCollisionShape> shape;
+    std::unique_ptr<btConvexShape> shape;
     switch (cs.kind) {
       case CollisionShape::Kind::kBox:
         shape = std::make_unique<btBoxShape>(bt(Eigen::Vector3d(cs.size / 2)));
@@ -83,8 +87,24 @@ std::unique_ptr<btCompoundShape> make_compound(
         break;
       case CollisionShape::Kind::kSphere: shape = std::make_unique<btSphereShape>(cs.size.x()); break;
     }
-    shape->setMargin(0.001);
-    compound->addChildShape(bt_pose(X_LB.inverse() * cs.X_LS), shape.get());
+    shape->setMargin(kMargin);
+    const btTransform pose = bt_pose(X_LB.inverse() * cs.X_LS);
+    if (cs.convex_union >= 0) {
+      if (static_cast<int>(unions.size()) <= cs.convex_union) unions.resize(cs.convex_union + 1);
+      unions[cs.convex_union].push_back({shape.get(), pose});
+    } else {
+      compound->addChildShape(pose, shape.get());
+    }
+    children->push_back(std::move(shape));
+  }
+  for (std::vector<ConvexUnionShape::Child>& parts : unions) {
+    if (parts.empty()) continue;
+    btVector3 centre(0, 0, 0);
+    for (const auto& c : parts) centre += c.pose.getOrigin();
+    const btTransform X_BU(btMatrix3x3::getIdentity(), centre / btScalar(parts.size()));
+    for (auto& c : parts) c.pose = X_BU.inverse() * c.pose;
+    auto shape = std::make_unique<ConvexUnionShape>(std::move(parts), kMargin);
+    compound->addChildShape(X_BU, shape.get());
     children->push_back(std::move(shape));
   }
   return compound;

@@ -17,19 +17,27 @@
       <mass value="0.04"/>
       <inertia ixx="8.5554e-06" ixy="0" ixz="0" iyy="1.5183e-05" iyz="0" izz="1.3072e-05"/>
     </inertial>
-    <collision>
+    <collision name="body">
       <origin xyz="-0.011 0 0" rpy="0 0 0"/>
       <geometry><cylinder radius="0.019" length="0.04"/></geometry>
     </collision>
-    <collision>
+    <collision name="neck">
       <origin xyz="0.016 0 0" rpy="0 0 0"/>
       <geometry><cylinder radius="0.014" length="0.04"/></geometry>
     </collision>
-    <collision>
+    <collision name="waist">
       <origin xyz="0.0025 0 0" rpy="0 0 0"/>
       <geometry><box size="0.027 0.028 0.04"/></geometry>
     </collision>
   </link>
+  <!-- The waist box and the neck cylinder meet tangentially along the box's flat sides (|y| = 14
+       mm at x = 16 mm), and the neck's inner half lies inside the box: their union is convex, a
+       box with a round end. Simulated as one convex shape, a pad on the waist meets one surface
+       and makes one contact manifold; as two shapes it made one with each, a third more contact
+       rows than any other object's grasp (BENCHMARKS.md, "The pear's waist and neck as one
+       convex shape"). The body cylinder is wider than the box (19 against 14 mm), so its union
+       with the box is not convex and stays a shape of its own. -->
+  <ijpf:convex_union collisions="waist neck"/>
   <!-- Placement [EST]: the long axis turned 0.6 rad (34 deg) from the palm's x axis, the neck
        between the right finger and the thumb. Twin sweep 2026-12-14 (`ijpf bench reach` with
        its 16-try search, and the 500-move hold test): along the thumb (1.57 rad) and at 1.0 or

@@ -20,7 +20,23 @@ struct CollisionShape {
   Kind kind = Kind::kBox;
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  // box: full extents; cylinder: (r, r, length); sphere: (r, r, r); m
   Eigen::Isometry3d X_LS = Eigen::Isometry3d::Identity();  // shape pose in the link frame
+  std::string name;       // the URDF <collision name>, "" if none
+  int convex_union = -1;  // the shapes of one <ijpf:convex_union> share an index >= 0: the twin
+                          // simulates them as one convex shape (their union, checked convex)
 };
+
+// How far a point (link frame) is outside a shape, m; 0 inside or on it.
+double distance_outside(const CollisionShape& s, const Eigen::Vector3d& p_L);
+
+// How far the union of `shapes` is from convex, sampled: the largest distance outside every shape
+// of a point on a segment between surface points of two different shapes, and that point (link
+// frame). The surface points are a grid of each face, 9 x 9 on a box face, 32 around a cylinder;
+// a union that is convex gives 0 (to round-off), and a dent narrower than the grid can pass.
+struct ConvexityGap {
+  double distance = 0.0;                              // m
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();    // the worst point, link frame
+};
+ConvexityGap convexity_gap(const std::vector<CollisionShape>& shapes);
 
 struct LinkModel {
   std::string name;
