@@ -445,8 +445,9 @@ ObjectModel load_object_model(const std::string& path) {
     std::istringstream in(text);
     std::vector<std::string> names;
     for (std::string n; in >> n;) names.push_back(n);
-    if (names.size() < 2)
-      fail(path, where, std::string("collisions must name two or more of the link's <collision name=...>; got '") +
+    // At most 4: the convexity check below samples every pair, each pair against every shape.
+    if (names.size() < 2 || names.size() > 4)
+      fail(path, where, std::string("collisions must name two to four of the link's <collision name=...>; got '") +
                             text + "'");
     std::vector<CollisionShape> members;
     for (const std::string& n : names) {

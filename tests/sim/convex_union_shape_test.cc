@@ -178,7 +178,7 @@ TEST(ConvexUnionShape, GjkDistancesAreTheNearestChildsOnThePearsWaistAndNeck) {
   const ObjectModel pear = load_object_model(IJPF_SOURCE_DIR "/urdf/objects/yellow_pear.urdf");
   std::vector<CollisionShape> joined;
   for (const CollisionShape& s : pear.link.shapes)
-    if (s.convex_union == 0) joined.push_back(s);
+    if (s.name == "waist" || s.name == "neck") joined.push_back(s);
   ASSERT_EQ(joined.size(), 2u);
   const Joined j(joined);
   const double sliver = 0.013 - std::sqrt(0.013 * 0.013 - kMargin * kMargin);

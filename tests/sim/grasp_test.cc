@@ -34,7 +34,7 @@ TEST(Grasp, AnObjectNotGraspedFallsFreely) {
   EXPECT_TRUE(world.object_contacts().empty());
 }
 
-// Every object of the paper, with the hand mounted palm up (gravity toward the palm, the
+// Every object of the paper (and the pear with its waist and neck joined), with the hand mounted palm up (gravity toward the palm, the
 // default) and turned over (gravity away from it). For each: the grasp is established
 // automatically and is a fingertip grasp; each +-0.02 rad move of a single actuator moves the POM
 // by at least 0.2 mm (but see kLowMobility); the 3 x 3 position Jacobian from those moves has
@@ -127,7 +127,8 @@ std::vector<Case> all_cases() {
   std::vector<Case> cases;
   for (double g : {-9.81, 9.81})
     for (const char* o : {"yellow_cylinder", "blue_oval", "red_hexagon", "white_cuboid",
-                          "blue_prism", "yellow_pear", "brush", "green_cube"})
+                          "blue_prism", "yellow_pear", "brush", "green_cube",
+                          "yellow_pear_joined"})  // its waist and neck one convex shape
       cases.push_back({o, g});
   return cases;
 }

@@ -36,12 +36,15 @@ TEST(Objects, PearTagIsSeventeenMillimetresOffCentre) {
   EXPECT_NEAR(o.X_OT.translation().y(), 0.0, 1e-12);
 }
 
-// The pear's waist box and neck cylinder are one convex shape in the twin; its body is not.
-TEST(Objects, PearJoinsItsWaistAndNeck) {
-  const ObjectModel o = load_object_model(kObjects + "yellow_pear.urdf");
+// The joined pear's waist box and neck cylinder are one convex shape in the twin, its body is
+// not; the Table II pear keeps the three shapes.
+TEST(Objects, TheJoinedPearJoinsItsWaistAndNeck) {
+  const ObjectModel o = load_object_model(kObjects + "yellow_pear_joined.urdf");
   ASSERT_EQ(o.link.shapes.size(), 3u);
   for (const CollisionShape& s : o.link.shapes)
     EXPECT_EQ(s.convex_union, s.name == "body" ? -1 : 0) << s.name;
+  for (const CollisionShape& s : load_object_model(kObjects + "yellow_pear.urdf").link.shapes)
+    EXPECT_EQ(s.convex_union, -1) << s.name;
 }
 
 CollisionShape box(Eigen::Vector3d size, Eigen::Vector3d at) {
@@ -129,12 +132,13 @@ TEST(Objects, BadFilesAreNamed) {
   expect_error(good, R"(<mass value="0.04"/>)", R"(<mass value="0"/>)", "must be > 0");
   expect_error(good, "<ijpf:pom", "<ijpf:notpom", "no <ijpf:pom>");
   expect_error(good, R"(tag_id="7")", R"(tag_id="1000")", "tag_id");
-  // A <ijpf:convex_union> names two or more collisions of the link, each once, whose union is
+  // A <ijpf:convex_union> names two to four collisions of the link, each once, whose union is
   // convex.
-  std::ifstream pin(kObjects + "yellow_pear.urdf");
+  std::ifstream pin(kObjects + "yellow_pear_joined.urdf");
   const std::string pear((std::istreambuf_iterator<char>(pin)), std::istreambuf_iterator<char>());
   const std::string joined = R"(collisions="waist neck")";
-  expect_error(pear, joined, R"(collisions="waist")", "two or more");
+  expect_error(pear, joined, R"(collisions="waist")", "two to four");
+  expect_error(pear, joined, R"(collisions="waist neck body a b")", "two to four");
   expect_error(pear, joined, R"(collisions="waist nose")", R"(no <collision name="nose">)");
   expect_error(pear, joined, R"(collisions="waist waist")", "named twice");
   expect_error(pear, joined, R"(collisions="waist body")", "is not convex");

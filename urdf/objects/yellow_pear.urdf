@@ -30,14 +30,10 @@
       <geometry><box size="0.027 0.028 0.04"/></geometry>
     </collision>
   </link>
-  <!-- The waist box and the neck cylinder meet tangentially along the box's flat sides (|y| = 14
-       mm at x = 16 mm), and the neck's inner half lies inside the box: their union is convex, a
-       box with a round end. Simulated as one convex shape, a pad on the waist meets one surface
-       and makes one contact manifold; as two shapes it made one with each, a third more contact
-       rows than any other object's grasp (BENCHMARKS.md, "The pear's waist and neck as one
-       convex shape"). The body cylinder is wider than the box (19 against 14 mm), so its union
-       with the box is not convex and stays a shape of its own. -->
-  <ijpf:convex_union collisions="waist neck"/>
+  <!-- The waist box and the neck cylinder meet tangentially, so a pad on the waist makes a
+       contact manifold with each. yellow_pear_joined.urdf joins them into one convex shape: its
+       physics runs 1.25 times as fast, but its star slipped more often (BENCHMARKS.md, "The
+       pear's waist and neck as one convex shape"), so this file keeps the three shapes. -->
   <!-- Placement [EST]: the long axis turned 0.6 rad (34 deg) from the palm's x axis, the neck
        between the right finger and the thumb. Twin sweep 2026-12-14 (`ijpf bench reach` with
        its 16-try search, and the 500-move hold test): along the thumb (1.57 rad) and at 1.0 or

@@ -33,7 +33,7 @@ struct ObjectModel {
 };
 
 // Throws HandModelError naming the file and element: not one link, no mass, no collision shape,
-// a missing <ijpf:pom>, a bad number.
+// a missing <ijpf:pom>, a bad number, a bad <ijpf:convex_union> (unknown names, a union not convex).
 ObjectModel load_object_model(const std::string& path);
 
 }  // namespace ijpf::sim
