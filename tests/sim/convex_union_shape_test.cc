@@ -170,17 +170,22 @@ void check_distances(const Joined& j, double sliver) {
   EXPECT_LE(union_error, child_error + sliver + 1e-9);
 }
 
+// Two of the Table II pear's collision shapes, by name.
+std::vector<CollisionShape> pear_shapes(const std::string& a, const std::string& b) {
+  const ObjectModel pear = load_object_model(IJPF_SOURCE_DIR "/urdf/objects/yellow_pear.urdf");
+  std::vector<CollisionShape> out;
+  for (const CollisionShape& s : pear.link.shapes)
+    if (s.name == a || s.name == b) out.push_back(s);
+  if (out.size() != 2) throw std::runtime_error("yellow_pear.urdf has no collisions '" + a + "' and '" + b + "'");
+  return out;
+}
+
 // The pear's waist box and neck cylinder: their union is convex (a box with a round end). The
 // cores' union is not quite: next to the box core's corner, the neck's core (radius 13 mm, 1 mm
 // off) falls r - sqrt(r^2 - 1 mm^2) = 0.0385 mm short of the box core's 13 mm, a sliver the hull
-// fills. Everywhere else the distances agree to GJK's tolerance.
+// fills. Everywhere else the distances agree to round-off.
 TEST(ConvexUnionShape, GjkDistancesAreTheNearestChildsOnThePearsWaistAndNeck) {
-  const ObjectModel pear = load_object_model(IJPF_SOURCE_DIR "/urdf/objects/yellow_pear.urdf");
-  std::vector<CollisionShape> joined;
-  for (const CollisionShape& s : pear.link.shapes)
-    if (s.name == "waist" || s.name == "neck") joined.push_back(s);
-  ASSERT_EQ(joined.size(), 2u);
-  const Joined j(joined);
+  const Joined j(pear_shapes("waist", "neck"));
   const double sliver = 0.013 - std::sqrt(0.013 * 0.013 - kMargin * kMargin);
   check_distances(j, sliver);
 }
@@ -208,12 +213,7 @@ TEST(ConvexUnionShape, GjkDistancesAreTheNearestChildsWithASphere) {
 // union has a dent, up to 2.62 mm deep under the line from the body to the box's corner. GJK
 // sees the hull: a probe in the dent is millimetres nearer the joined shape than either shape.
 TEST(ConvexUnionShape, GjkSeesTheHullWhereTheUnionIsNotConvex) {
-  const ObjectModel pear = load_object_model(IJPF_SOURCE_DIR "/urdf/objects/yellow_pear.urdf");
-  std::vector<CollisionShape> shapes;
-  for (const CollisionShape& s : pear.link.shapes)
-    if (s.name == "body" || s.name == "waist") shapes.push_back(s);
-  ASSERT_EQ(shapes.size(), 2u);
-  const Joined j(shapes);
+  const Joined j(pear_shapes("body", "waist"));
   // On the line from the body's tangent point (-7.29, 18.63) mm to the box corner (16, 14) mm.
   const Eigen::Vector3d p(0.0044, 0.0163 + kMargin + kProbe + 0.0002, 0.0);
   EXPECT_LT(j.bullet_distance(p), j.geometry_distance(p) - 0.0015);
