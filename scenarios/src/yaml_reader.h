@@ -9,6 +9,7 @@
 #include <functional>
 #include <map>
 #include <set>
+#include <sstream>
 #include <string>
 
 #include "ijpf/scenarios/scenario.h"
@@ -31,8 +32,14 @@ struct Reader {
       fail(key, "expected a number; got " + describe(n));
     }
     if (!std::isfinite(v) || v < lo || v > hi)
-      fail(key, "must be between " + std::to_string(lo) + " and " + std::to_string(hi) + "; got " + n.Scalar());
+      fail(key, "must be between " + bound(lo) + " and " + bound(hi) + "; got " + n.Scalar());
     return v;
+  }
+  // A bound as written in a file: 1 and 0.0005, not 1.000000 and 0.000500.
+  static std::string bound(double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
   }
   int integer(const YAML::Node& n, const std::string& key, int lo, int hi) const {
     const double v = number(n, key, lo, hi);
