@@ -32,6 +32,7 @@ PathFollower::PathFollower(const Eigen::MatrixXd& jinv, Path waypoints, const Fo
   if (s.max_lost_steps < 0) throw std::invalid_argument("follower: max_lost_steps must be >= 0");
   if (!(s.grip_floor >= 0) || !std::isfinite(s.grip_floor)) throw std::invalid_argument("follower: grip_floor must be >= 0");
   if (!(s.grip_gain > 0) || !std::isfinite(s.grip_gain)) throw std::invalid_argument("follower: grip_gain must be > 0");
+  if (s.settle_max_steps < 1) throw std::invalid_argument("follower: settle_max_steps must be >= 1");
   if (!(s.settle_tolerance >= 0) || s.settle_tolerance > s.tolerance)
     throw std::invalid_argument("follower: settle_tolerance must be between 0 (off) and the tolerance");
   jinv_position_ = jinv.leftCols(3);
@@ -102,12 +103,17 @@ FollowStep PathFollower::step(const std::optional<Eigen::Vector3d>& pom, const E
   };
   // Line 2 of Algorithm 2: within the tolerance, on to the next waypoint (possibly several in one
   // step when they are closer together than the tolerance).
+  // While the guard holds, a settle point is reached at the plain tolerance: pressing the last
+  // part of the way into a corner with a tendon under the floor is what loses the grip.
+  auto tolerance = [&](int i) {
+    return gripping || steps_ >= s_.settle_max_steps ? s_.tolerance : tolerance_at(i);
+  };
   while (index_ < static_cast<int>(waypoints_.size()) &&
-         (distance(waypoints_[index_]) <= tolerance_at(index_) || steps_ >= s_.max_steps_per_waypoint)) {
+         (distance(waypoints_[index_]) <= tolerance(index_) || steps_ >= s_.max_steps_per_waypoint)) {
     WaypointResult r;
     r.index = index_;
-    r.reached = distance(waypoints_[index_]) <= tolerance_at(index_);
-    r.xy_only = r.reached && (waypoints_[index_] - *pom).norm() > tolerance_at(index_);
+    r.reached = distance(waypoints_[index_]) <= tolerance(index_);
+    r.xy_only = r.reached && (waypoints_[index_] - *pom).norm() > tolerance(index_);
     r.steps = steps_;
     r.goal = waypoints_[index_];
     r.pom = *pom;

@@ -89,6 +89,7 @@ FollowSettings follow_settings(const Scenario& sc) {
   FollowSettings s;
   s.follower.tolerance = sc.tolerance_mm * 1e-3;
   s.follower.settle_tolerance = sc.settle_mm * 1e-3;
+  s.follower.settle_max_steps = sc.settle_steps;
   s.follower.max_steps_per_waypoint = sc.max_steps_per_waypoint;
   s.follower.max_actuator_step = sc.max_step_rad;
   s.follower.grip_floor = sc.grip_floor_nm;

@@ -87,6 +87,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
          section(r, n, k, {
              {"tolerance_mm", [&](auto& m, auto& q) { s.tolerance_mm = r.number(m, q, 0.01, 20); }},
              {"settle_mm", [&](auto& m, auto& q) { s.settle_mm = r.number(m, q, 0, 20); }},
+             {"settle_steps", [&](auto& m, auto& q) { s.settle_steps = r.integer(m, q, 1, 10000); }},
              {"max_steps_per_waypoint", [&](auto& m, auto& q) { s.max_steps_per_waypoint = r.integer(m, q, 1, 10000); }},
              {"max_step_rad", [&](auto& m, auto& q) { s.max_step_rad = r.number(m, q, 0.0005, 0.5); }},
              {"spacing_mm", [&](auto& m, auto& q) { s.spacing_mm = r.number(m, q, 0.05, 50); }},

@@ -281,5 +281,74 @@ TEST(Follower, GripGuardHoldsTheSlackestTendonAndGivesWayInDepth) {
   EXPECT_THROW(g.step(plant.pom()), std::invalid_argument);
 }
 
+// The grip guard before settling: with an actuator load under the floor, a settle point is
+// reached at the plain tolerance in x and y (the follower does not press a slack finger the last
+// part of the way into a corner); with every load above it, at the settle tolerance.
+TEST(Follower, UnderTheGripFloorASettlePointIsReachedAtThePlainTolerance) {
+  FollowerSettings s;
+  s.tolerance = 1e-4;
+  s.settle_tolerance = 1e-5;
+  s.grip_floor = 0.15;
+  const Plant plant;
+  const Eigen::Vector3d slack(0.3, 0.1, 0.3), firm(0.3, 0.2, 0.3);
+  // The POM 50 um from the point in x-y (inside the tolerance, outside the settle tolerance).
+  const Eigen::Vector3d goal = plant.pom() + Eigen::Vector3d(0.00003, -0.00004, 0.0);
+  const Eigen::Vector3d deep = plant.pom() - Eigen::Vector3d(0, 0, 0.0003);  // 300 um off in depth
+  auto first = [&](const Eigen::Vector3d& loads, const Eigen::Vector3d& pom) {
+    PathFollower f(kJ.inverse(), {goal, goal + Eigen::Vector3d(0.002, 0, 0)}, s);
+    f.settle_at({0});
+    const FollowStep st = f.step(pom, loads);
+    return std::make_pair(st, f.results());
+  };
+  // Under the floor, with the depth (which the guard leaves free) 300 um off: reached.
+  const auto [gripped, gripped_results] = first(slack, deep);
+  EXPECT_EQ(gripped.status, FollowStatus::kReached);
+  ASSERT_EQ(gripped_results.size(), 1u);
+  EXPECT_TRUE(gripped_results[0].reached);
+  EXPECT_TRUE(gripped_results[0].xy_only);
+  EXPECT_EQ(gripped.waypoint, 1);
+  // Above the floor, 50 um off in 3-D: short of the settle point, within the plain tolerance.
+  const auto [firm_step, firm_results] = first(firm, plant.pom());
+  EXPECT_EQ(firm_step.status, FollowStatus::kMoving);
+  EXPECT_TRUE(firm_results.empty());
+  EXPECT_EQ(firm_step.waypoint, 0);
+  // And under the floor it is still held to the plain tolerance: 150 um off in x-y is short.
+  const auto [far, far_results] = first(slack, goal - Eigen::Vector3d(0.00015, 0, 0));
+  EXPECT_EQ(far.status, FollowStatus::kMoving);
+  EXPECT_TRUE(far_results.empty());
+}
+
+// settle_max_steps: a settle point the POM cannot be drawn into (here the plant jams: the POM
+// stays where it is whatever the actuators do) is held to the settle tolerance for that many
+// steps, then reached at the plain tolerance; one outside the plain tolerance is not.
+TEST(Follower, ASettlePointTheObjectJamsShortOfIsLeftAfterItsSteps) {
+  FollowerSettings s;
+  s.tolerance = 1e-4;
+  s.settle_tolerance = 1e-5;
+  s.settle_max_steps = 7;
+  const Plant jammed;
+  auto steps_to_leave = [&](const Eigen::Vector3d& offset, bool* reached) {
+    const Eigen::Vector3d goal = jammed.pom() + offset;
+    PathFollower f(kJ.inverse(), {goal, goal + Eigen::Vector3d(0.002, 0, 0)}, s);
+    f.settle_at({0});
+    int moves = 0;
+    while (f.results().empty() && moves < 100) {
+      f.step(jammed.pom());
+      if (f.results().empty()) ++moves;
+    }
+    *reached = !f.results().empty() && f.results()[0].reached;
+    return moves;
+  };
+  bool reached = false;
+  EXPECT_EQ(steps_to_leave(Eigen::Vector3d(0.00004, 0.00003, 0), &reached), 7);  // 50 um short
+  EXPECT_TRUE(reached);
+  // 150 um short: outside the plain tolerance, so given up only at max_steps_per_waypoint, not reached.
+  EXPECT_EQ(steps_to_leave(Eigen::Vector3d(0.00015, 0, 0), &reached), s.max_steps_per_waypoint);
+  EXPECT_FALSE(reached);
+  FollowerSettings bad = s;
+  bad.settle_max_steps = 0;
+  EXPECT_THROW(PathFollower(kJ.inverse(), {jammed.pom()}, bad), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace ijpf::control

@@ -34,8 +34,15 @@ struct FollowerSettings {
   double grip_gain = 0.05;
   // An addition to Algorithm 2 (off at 0): at the waypoints given to settle_at() (a shape's
   // defining points, its segment ends) the tolerance is this instead, so corners are drawn to it
-  // rather than cut by up to `tolerance` (m; at most `tolerance`).
+  // rather than cut by up to `tolerance` (m; at most `tolerance`). While the grip guard holds
+  // (an actuator load under grip_floor), a settle point is reached at `tolerance` in x and y, as
+  // any other waypoint: the grip comes before the corner (on the twin's star, settling with a
+  // tendon under the floor let the depth run 2 to 3 mm and dropped the pear; BENCHMARKS.md).
   double settle_tolerance = 0.0;
+  // Steps a settle point is held to settle_tolerance; from then on it is reached at `tolerance`.
+  // A corner the POM cannot be drawn into (the object jammed, a tendon winding on against it)
+  // is left rather than pressed until the object slips out.
+  int settle_max_steps = 12;
 };
 
 enum class FollowStatus {

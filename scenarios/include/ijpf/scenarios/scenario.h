@@ -75,6 +75,7 @@ struct Scenario {
   // The tolerance at the shape's defining points (segment ends), an addition to Algorithm 2;
   // 0: off (the paper's: `tolerance_mm` everywhere).
   double settle_mm = 0.0;
+  int settle_steps = 12;       // steps a settle point is held to settle_mm, then to tolerance_mm
   int max_steps_per_waypoint = 50;
   double max_step_rad = 0.02;
   double spacing_mm = 0.5;     // waypoint spacing along the path
