@@ -32,6 +32,10 @@ PathFollower::PathFollower(const Eigen::MatrixXd& jinv, Path waypoints, const Fo
   if (s.max_lost_steps < 0) throw std::invalid_argument("follower: max_lost_steps must be >= 0");
   if (!(s.grip_floor >= 0) || !std::isfinite(s.grip_floor)) throw std::invalid_argument("follower: grip_floor must be >= 0");
   if (!(s.grip_gain > 0) || !std::isfinite(s.grip_gain)) throw std::invalid_argument("follower: grip_gain must be > 0");
+  if (!(s.grip_ceiling >= 0) || !std::isfinite(s.grip_ceiling))
+    throw std::invalid_argument("follower: grip_ceiling must be >= 0");
+  if (s.grip_ceiling > 0 && s.grip_ceiling <= s.grip_floor)
+    throw std::invalid_argument("follower: grip_ceiling must be above grip_floor");
   if (s.settle_max_steps < 1) throw std::invalid_argument("follower: settle_max_steps must be >= 1");
   if (!(s.settle_tolerance >= 0) || s.settle_tolerance > s.tolerance)
     throw std::invalid_argument("follower: settle_tolerance must be between 0 (off) and the tolerance");
@@ -66,7 +70,7 @@ int PathFollower::waypoints_reached() const {
 }
 
 FollowStep PathFollower::step(const std::optional<Eigen::Vector3d>& pom, const Eigen::VectorXd& efforts) {
-  const bool guard = s_.grip_floor > 0;
+  const bool guard = s_.grip_floor > 0 || s_.grip_ceiling > 0;
   if (guard && (efforts.size() != jinv_position_.rows() || !efforts.allFinite()))
     throw std::invalid_argument("follower: the grip guard needs " + std::to_string(jinv_position_.rows()) +
                                 " finite actuator loads, got " + std::to_string(efforts.size()));
@@ -91,14 +95,18 @@ FollowStep PathFollower::step(const std::optional<Eigen::Vector3d>& pom, const E
     return out;
   }
   lost_ = 0;
-  // The grip guard's test: the slackest actuator's load below the floor.
-  Eigen::Index slackest = 0;
+  // The grip guard's tests: the slackest actuator's load below the floor, or else the tightest's
+  // above the ceiling.
+  Eigen::Index slackest = 0, tightest = 0;
   const double least = guard ? efforts.minCoeff(&slackest) : 0.0;
-  const bool gripping = guard && least < s_.grip_floor;
+  const double most = guard ? efforts.maxCoeff(&tightest) : 0.0;
+  const bool gripping = s_.grip_floor > 0 && least < s_.grip_floor;
+  const bool squeezing = !gripping && s_.grip_ceiling > 0 && most > s_.grip_ceiling;
+  const bool guarded = gripping || squeezing;
   // While the grip guard holds the depth free, a waypoint is reached in x and y.
   auto distance = [&](const Eigen::Vector3d& goal) {
     Eigen::Vector3d d = goal - *pom;
-    if (gripping) d.z() = 0;
+    if (guarded) d.z() = 0;
     return d.norm();
   };
   // Line 2 of Algorithm 2: within the tolerance, on to the next waypoint (possibly several in one
@@ -106,7 +114,7 @@ FollowStep PathFollower::step(const std::optional<Eigen::Vector3d>& pom, const E
   // While the guard holds, a settle point is reached at the plain tolerance: pressing the last
   // part of the way into a corner with a tendon under the floor is what loses the grip.
   auto tolerance = [&](int i) {
-    return gripping || steps_ >= s_.settle_max_steps ? s_.tolerance : tolerance_at(i);
+    return guarded || steps_ >= s_.settle_max_steps ? s_.tolerance : tolerance_at(i);
   };
   while (index_ < static_cast<int>(waypoints_.size()) &&
          (distance(waypoints_[index_]) <= tolerance(index_) || steps_ >= s_.max_steps_per_waypoint)) {
@@ -129,22 +137,10 @@ FollowStep PathFollower::step(const std::optional<Eigen::Vector3d>& pom, const E
   out.waypoint = index_;
   out.goal = waypoints_[index_];
   Eigen::VectorXd du;
-  if (!gripping) {
+  if (!guarded) {
     du = command(out.goal - *pom);  // equation 10
   } else {
-    Eigen::Vector3d xy = out.goal - *pom;
-    xy.z() = 0;
-    Eigen::VectorXd free_dir = jinv_position_.col(2);
-    if (free_dir.norm() > 0) free_dir.normalize();
-    if (free_dir[slackest] < 0) free_dir = -free_dir;
-    // Enough of the free direction that no actuator under the floor that it winds lets out
-    // (what x-y asks of it is cancelled), and then some to wind the slackest in.
-    const Eigen::VectorXd du_xy = command(xy);
-    double amount = 0;
-    for (Eigen::Index i = 0; i < du_xy.size(); ++i)
-      if (efforts[i] < s_.grip_floor && free_dir[i] > 1e-6) amount = std::max(amount, -du_xy[i] / free_dir[i]);
-    amount += s_.grip_gain * (s_.grip_floor - least);
-    du = du_xy + amount * free_dir;
+    du = guarded_command(out.goal - *pom, efforts, gripping ? slackest : tightest, gripping);
     out.grip = true;
   }
   const double largest = du.cwiseAbs().maxCoeff();
@@ -153,6 +149,32 @@ FollowStep PathFollower::step(const std::optional<Eigen::Vector3d>& pom, const E
   if (out.status != FollowStatus::kReached) out.status = FollowStatus::kMoving;
   ++steps_;
   return out;
+}
+
+Eigen::VectorXd PathFollower::guarded_command(const Eigen::Vector3d& delta, const Eigen::VectorXd& efforts,
+                                              Eigen::Index k, bool floor) const {
+  Eigen::Vector3d xy = delta;
+  xy.z() = 0;
+  // The actuator direction J^+ says moves the POM along z alone, signed to wind actuator k in.
+  Eigen::VectorXd wind = jinv_position_.col(2);
+  if (wind.norm() > 0) wind.normalize();
+  if (wind[k] < 0) wind = -wind;
+  const Eigen::VectorXd du_xy = command(xy);
+  double amount = 0;
+  if (floor) {
+    // Enough of it that no actuator under the floor that it winds lets out (what x-y asks of it
+    // is cancelled), and then some to wind the slackest in.
+    for (Eigen::Index i = 0; i < du_xy.size(); ++i)
+      if (efforts[i] < s_.grip_floor && wind[i] > 1e-6) amount = std::max(amount, -du_xy[i] / wind[i]);
+    amount += s_.grip_gain * (s_.grip_floor - efforts[k]);
+    return du_xy + amount * wind;
+  }
+  // The ceiling, the other way round: enough of the direction reversed that no actuator over
+  // the ceiling that it lets out winds further, and then some to let the tightest out.
+  for (Eigen::Index i = 0; i < du_xy.size(); ++i)
+    if (efforts[i] > s_.grip_ceiling && wind[i] > 1e-6) amount = std::max(amount, du_xy[i] / wind[i]);
+  amount += s_.grip_gain * (efforts[k] - s_.grip_ceiling);
+  return du_xy - amount * wind;
 }
 
 }  // namespace ijpf::control

@@ -94,6 +94,7 @@ FollowSettings follow_settings(const Scenario& sc) {
   s.follower.max_actuator_step = sc.max_step_rad;
   s.follower.grip_floor = sc.grip_floor_nm;
   s.follower.grip_gain = sc.grip_gain;
+  s.follower.grip_ceiling = sc.grip_ceiling_nm;
   s.spacing = sc.spacing_mm * 1e-3;
   s.centre = sc.anchor == "centre";
   s.range = sc.range_rad;
@@ -225,11 +226,12 @@ RunReport run_experiment(const Scenario& scenario, const RunOptions& o) {
     ~Deactivate() { hand.deactivate(); }
   } deactivate_at_exit{hand};
   // The grip guard reads actuator loads: a backend without them cannot run it.
-  if (!o.identify_only && sc.grip_floor_nm > 0) {
+  if (!o.identify_only && (sc.grip_floor_nm > 0 || sc.grip_ceiling_nm > 0)) {
     hal::HandReading r;
     if (hal::Status st = hand.read(&r, nullptr); !st.ok()) throw std::runtime_error(st.message);
+    const std::string key = sc.grip_floor_nm > 0 ? "control.grip_floor_nm" : "control.grip_ceiling_nm";
     if (r.efforts.size() != r.positions.size())
-      throw ScenarioError(sc.source + ": control.grip_floor_nm: the " + hand.name() +
+      throw ScenarioError(sc.source + ": " + key + ": the " + hand.name() +
                           " backend reports no actuator loads; set it to 0 to run without the grip guard");
   }
   const std::unique_ptr<hal::TagTracker> tracker = make_tracker(hand, backend.object, prior.pose_dims(), o.search_near_last);

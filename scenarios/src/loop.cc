@@ -240,7 +240,7 @@ FollowResult follow(HandLoop& loop, const Eigen::MatrixXd& jinv, const Shape& sh
       }
   };
   const int max_steps = static_cast<int>(plan.followed.size()) * (s.follower.max_steps_per_waypoint + 1) + 100;
-  const bool guard = s.follower.grip_floor > 0;
+  const bool guard = s.follower.grip_floor > 0 || s.follower.grip_ceiling > 0;
   Eigen::MatrixXd in_use = jinv;  // the J^+ the follower steers with
   Eigen::VectorXd u_before(jinv.rows()), du(jinv.rows()), chi = Eigen::VectorXd::Zero(3);
   std::optional<Eigen::Vector3d> pom_before;

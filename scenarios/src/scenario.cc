@@ -96,6 +96,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
              {"abort_mm", [&](auto& m, auto& q) { s.abort_mm = r.number(m, q, 0.5, 100); }},
              {"grip_floor_nm", [&](auto& m, auto& q) { s.grip_floor_nm = r.number(m, q, 0, 5); }},
              {"grip_gain", [&](auto& m, auto& q) { s.grip_gain = r.number(m, q, 1e-4, 10); }},
+             {"grip_ceiling_nm", [&](auto& m, auto& q) { s.grip_ceiling_nm = r.number(m, q, 0, 5); }},
              {"require_converged", [&](auto& m, auto& q) { s.require_converged = r.boolean(m, q); }},
          });
        }},
@@ -148,14 +149,13 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   if (s.text.size() > 100) r.fail("path.text", "at most 100 characters; got " + std::to_string(s.text.size()));
   if (s.path_kind == "csv" && s.csv.empty()) r.fail("path.file", "missing for a csv path");
   if (s.path_kind == "heart" && s.width_mm == 0) s.width_mm = s.height_mm;
-  auto mm = [](double v) {
-    std::ostringstream o;
-    o << v;
-    return o.str();
-  };
+  auto mm = [](double v) { return Reader::bound(v); };
   if (s.settle_mm > s.tolerance_mm)
     r.fail("control.settle_mm", "the tolerance at the segment ends must not be wider than control.tolerance_mm (" +
                                     mm(s.tolerance_mm) + "); got " + mm(s.settle_mm));
+  if (s.grip_ceiling_nm > 0 && s.grip_ceiling_nm <= s.grip_floor_nm)
+    r.fail("control.grip_ceiling_nm", "0 (off) or above control.grip_floor_nm (" + mm(s.grip_floor_nm) +
+                                          " N m); got " + mm(s.grip_ceiling_nm));
   if (s.settle_mm > 0 && s.settle_mm < 0.01) r.fail("control.settle_mm", "0 (off) or at least 0.01; got " + mm(s.settle_mm));
   return s;
 }

@@ -281,6 +281,80 @@ TEST(Follower, GripGuardHoldsTheSlackestTendonAndGivesWayInDepth) {
   EXPECT_THROW(g.step(plant.pom()), std::invalid_argument);
 }
 
+// The grip guard's ceiling, the floor's mirror: on a line along which equation 10 winds one
+// actuator fastest, its load (rising with its angle) goes over the ceiling; with the ceiling on,
+// it stays within a step of it, x and y are still followed, and the depth gives way instead.
+TEST(Follower, GripCeilingStopsTheTightestTendonWindingOnAndGivesWayInDepth) {
+  auto loads = [](const Eigen::Vector3d& u) { return Eigen::Vector3d(0.5 * (0.4 + u.array())); };
+  Eigen::Vector3d dir = Eigen::Vector3d::UnitX();
+  double most = 0;
+  for (int k = 0; k < 16; ++k) {
+    const Eigen::Vector3d d(std::cos(k * M_PI / 8), std::sin(k * M_PI / 8), 0);
+    const double m = (kJ.inverse() * d).maxCoeff();
+    if (m > most) most = m, dir = d;
+  }
+  FollowerSettings s;
+  s.tolerance = 1e-4;
+  s.grip_ceiling = 0.25;
+  auto run = [&](bool guard, double* tightest, double* depth) {
+    Plant plant;
+    Path wp;
+    for (int i = 1; i <= 12; ++i) wp.push_back(plant.pom() + 0.00025 * i * dir);
+    FollowerSettings fs = s;
+    if (!guard) fs.grip_ceiling = 0;
+    PathFollower f(kJ.inverse(), wp, fs);
+    *tightest = 0;
+    *depth = 0;
+    for (int n = 0; n < 2000 && !f.done(); ++n) {
+      const FollowStep st = f.step(plant.pom(), loads(plant.u));
+      plant.u += st.du;
+      *tightest = std::max(*tightest, loads(plant.u).maxCoeff());
+      *depth = std::max(*depth, std::abs(plant.pom().z() - plant.p0.z()));
+    }
+    return f.waypoints_reached();
+  };
+  double plain_most, plain_depth, guard_most, guard_depth;
+  EXPECT_EQ(run(false, &plain_most, &plain_depth), 12);
+  ASSERT_GT(plain_most, s.grip_ceiling + 0.05) << "the line must take equation 10 well over the ceiling";
+  EXPECT_LT(plain_depth, 1e-6);
+  EXPECT_EQ(run(true, &guard_most, &guard_depth), 12);
+  EXPECT_LE(guard_most, s.grip_ceiling + 0.5 * s.max_actuator_step + 1e-9);
+  EXPECT_GT(guard_depth, 1e-4);
+
+  // One step over the ceiling: the x-y part of the POM's move is along the x-y error, the rest
+  // along z, and the tightest does not wind in.
+  Plant plant;
+  const Eigen::Vector3d error(0.0001, -0.00008, 0.00005);
+  PathFollower f(kJ.inverse(), {plant.pom() + error}, s);
+  const FollowStep st = f.step(plant.pom(), Eigen::Vector3d(0.2, 0.3, 0.1));
+  ASSERT_TRUE(st.grip);
+  const Eigen::Vector3d moved = kJ * st.du;
+  EXPECT_NEAR(moved.head<2>().normalized().dot(error.head<2>().normalized()), 1.0, 1e-9);
+  EXPECT_LE(st.du[1], 0.0);
+  // Under it: equation 10 exactly.
+  PathFollower g(kJ.inverse(), {plant.pom() + error}, s);
+  const FollowStep plain = g.step(plant.pom(), Eigen::Vector3d(0.2, 0.24, 0.1));
+  EXPECT_FALSE(plain.grip);
+  EXPECT_TRUE(plain.du.isApprox(kJ.inverse() * error));
+  // With one load under the floor and another over the ceiling, the floor comes first.
+  FollowerSettings both = s;
+  both.grip_floor = 0.15;
+  PathFollower h(kJ.inverse(), {plant.pom() + error}, both);
+  const FollowStep first = h.step(plant.pom(), Eigen::Vector3d(0.3, 0.1, 0.2));
+  ASSERT_TRUE(first.grip);
+  EXPECT_GE(first.du[1], 0.0);  // the slackest does not let out
+  FollowerSettings floor_only = both;
+  floor_only.grip_ceiling = 0;
+  PathFollower k(kJ.inverse(), {plant.pom() + error}, floor_only);
+  EXPECT_EQ(first.du, k.step(plant.pom(), Eigen::Vector3d(0.3, 0.1, 0.2)).du);
+  // A ceiling at or under the floor, or negative, is refused.
+  FollowerSettings low = both;
+  low.grip_ceiling = 0.15;
+  EXPECT_THROW(PathFollower(kJ.inverse(), {plant.pom()}, low), std::invalid_argument);
+  low.grip_ceiling = -1;
+  EXPECT_THROW(PathFollower(kJ.inverse(), {plant.pom()}, low), std::invalid_argument);
+}
+
 // The grip guard before settling: with an actuator load under the floor, a settle point is
 // reached at the plain tolerance in x and y (the follower does not press a slack finger the last
 // part of the way into a corner); with every load above it, at the settle tolerance.

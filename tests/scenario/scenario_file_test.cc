@@ -74,6 +74,8 @@ TEST(ScenarioFile, BadInputNamesTheFileAndTheKey) {
   expect_error(std::string(kGood) + "control: {tolerance_mm: 0.15, settle_mm: 0.3}\n",
                "control.settle_mm: the tolerance at the segment ends must not be wider than control.tolerance_mm (0.15); got 0.3");
   expect_error(std::string(kGood) + "control: {settle_mm: 0.001}\n", "control.settle_mm: 0 (off) or at least 0.01");
+  expect_error(std::string(kGood) + "control: {grip_floor_nm: 0.2, grip_ceiling_nm: 0.2}\n",
+               "control.grip_ceiling_nm: 0 (off) or above control.grip_floor_nm (0.2 N m); got 0.2");
   expect_error(std::string(kGood) + "control: {settle_steps: 0}\n", "control.settle_steps: must be between 1 and 10000");
   expect_error(std::string(kGood) + "control: {settle_steps: 2.5}\n", "control.settle_steps: expected a whole number");
   expect_error(std::string(kGood) + "filter: {reid_adopt: sometimes}\n", "filter.reid_adopt: expected one of");

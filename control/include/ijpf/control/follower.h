@@ -32,6 +32,13 @@ struct FollowerSettings {
   // floor, the slackest is the one held.
   double grip_floor = 0.0;
   double grip_gain = 0.05;
+  // The guard's other side (off at 0): when the largest actuator load rises above grip_ceiling
+  // (N m), the step steers x and y only and adds J^+'s z column signed to let the tightest
+  // tendon out: enough that no actuator over the ceiling winds further, plus grip_gain rad per
+  // N m over. Where the object jams short of a goal, equation 10 winds one tendon on while the
+  // POM stands still, until the object slips out (the twin's star: 88 to 100 N, where half the
+  // runs that went well stayed under 73 N; BENCHMARKS.md). The floor comes first when both apply.
+  double grip_ceiling = 0.0;
   // An addition to Algorithm 2 (off at 0): at the waypoints given to settle_at() (a shape's
   // defining points, its segment ends) the tolerance is this instead, so corners are drawn to it
   // rather than cut by up to `tolerance` (m; at most `tolerance`). While the grip guard holds
@@ -59,14 +66,14 @@ struct FollowStep {
   Eigen::VectorXd du;         // actuator change to apply now (zero when holding or done)
   int waypoint = 0;           // index of the waypoint aimed at
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();  // that waypoint (m, camera frame)
-  bool grip = false;          // the grip guard shaped this step
+  bool grip = false;          // the grip guard (its floor or its ceiling) shaped this step
 };
 
 // The outcome of one waypoint, for the metrics.
 struct WaypointResult {
   int index = 0;
   bool reached = false;
-  // Reached with the grip guard holding the depth free: within the tolerance in x and y, not in
+  // Reached with the grip guard (floor or ceiling) holding the depth free: within the tolerance in x and y, not in
   // 3-D (counted apart from waypoints reached in 3-D).
   bool xy_only = false;
   int steps = 0;
@@ -102,6 +109,11 @@ class PathFollower {
   }
 
  private:
+  // A guarded step toward `delta`: its x-y by equation 10, plus J^+'s z column signed to wind
+  // actuator k in (floor) or to let it out (ceiling); FollowerSettings::grip_floor and grip_ceiling.
+  Eigen::VectorXd guarded_command(const Eigen::Vector3d& delta, const Eigen::VectorXd& efforts, Eigen::Index k,
+                                  bool floor) const;
+
   Eigen::MatrixXd jinv_position_;
   Path waypoints_;
   FollowerSettings s_;

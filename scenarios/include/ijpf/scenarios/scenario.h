@@ -84,6 +84,7 @@ struct Scenario {
   double abort_mm = 5.0;       // stop when the POM is this far from the goal path
   double grip_floor_nm = 0.2;  // grip guard (FollowerSettings::grip_floor): off at 0
   double grip_gain = 0.05;     // rad per N m
+  double grip_ceiling_nm = 0;  // the guard's ceiling (FollowerSettings::grip_ceiling): off at 0
   bool require_converged = true;  // the path only after identification converged (else: stopped, exit 1)
 
   // path
