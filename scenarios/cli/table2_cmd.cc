@@ -56,7 +56,7 @@ std::vector<Setting> settings_named(const std::vector<std::string>& names) {
       "the particle filter with every move in its weights (not Algorithm 1's latest move only), 10,000 "
       "particles, convergence when three fresh moves are predicted within 25% (not equation 9's particle "
       "spread), exploratory goals within +-0.03 rad held 0.3 s before the POM is sampled, the grip guard at "
-      "0.2 N m, steps of at most 0.02 rad every 0.12 s, shapes centred on the start, grasps closed to 50 N (the big heart 60, the star 45), "
+      "0.2 N m (and for the star its ceiling at 0.84 N m), steps of at most 0.02 rad every 0.12 s, shapes centred on the start, grasps closed to 50 N (the big heart 60, the star 45), "
       "each seed drawing its grasp (placement +-1.5 mm, yaw +-5 deg, pad friction and mass +-10%, servo zero "
       "offsets +-2 counts), tracker noise from 2 grey levels of pixel noise, 4096-count encoders, a 1-count "
       "deadband";
