@@ -330,6 +330,24 @@ TEST(Follow, TheGripGuardShapesStepsAndNeedsTheLoads) {
   const FollowResult b = follow(blind.loop, blind.hand.J.inverse(), square(), blind.hand.u0, s);
   EXPECT_EQ(b.outcome.status, StageStatus::kHandError);
   EXPECT_NE(b.stopped.find("the grip guard needs 3 finite actuator loads; the fake hand reported 0"), std::string::npos) << b.stopped;
+
+  // The ceiling alone (control.grip_ceiling_nm) shapes the steps where a load is over it, and
+  // needs the loads just as the floor does.
+  FollowSettings c = follow_settings_for_tests();
+  c.follower.grip_ceiling = 0.8;
+  Rig tight;
+  tight.hand.efforts_at = [](int read) {
+    return read >= 3 && read < 6 ? Eigen::VectorXd(Eigen::Vector3d(0.5, 0.9, 0.5)) : Eigen::VectorXd(Eigen::Vector3d::Constant(0.5));
+  };
+  Grips squeezed;
+  tight.loop.add_observer(&squeezed);
+  const FollowResult d = follow(tight.loop, tight.hand.J.inverse(), square(), tight.hand.u0, c);
+  EXPECT_TRUE(d.outcome.ok()) << d.outcome.message;
+  EXPECT_EQ(squeezed.shaped, 3);
+  Rig blind_too;
+  blind_too.hand.efforts.resize(0);
+  const FollowResult e = follow(blind_too.loop, blind_too.hand.J.inverse(), square(), blind_too.hand.u0, c);
+  EXPECT_EQ(e.outcome.status, StageStatus::kHandError);
 }
 
 // The recorders after identification and the square with the exact inverse: every file there,
