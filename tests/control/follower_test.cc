@@ -218,6 +218,42 @@ TEST(Follower, BadInputIsAnError) {
   EXPECT_TRUE(f6.command(Eigen::Vector3d(1, 2, 3)).isApprox(six.leftCols(3) * Eigen::Vector3d(1, 2, 3)));
 }
 
+// The grip guard's lines: loads that rise with each actuator's angle (N m), a 3 mm line of 12
+// waypoints from the plant's start, and what the loads and the depth did along it.
+Eigen::Vector3d line_loads(const Eigen::Vector3d& u) { return Eigen::Vector3d(0.5 * (0.4 + u.array())); }
+struct LineRun {
+  int reached = 0;
+  double least = INFINITY, most = 0, depth = 0;
+};
+LineRun follow_line(const Eigen::Vector3d& dir, const FollowerSettings& s) {
+  Plant plant;
+  Path wp;
+  for (int i = 1; i <= 12; ++i) wp.push_back(plant.pom() + 0.00025 * i * dir);
+  PathFollower f(kJ.inverse(), wp, s);
+  LineRun r;
+  for (int n = 0; n < 2000 && !f.done(); ++n) {
+    const FollowStep st = f.step(plant.pom(), line_loads(plant.u));
+    plant.u += st.du;
+    r.least = std::min(r.least, line_loads(plant.u).minCoeff());
+    r.most = std::max(r.most, line_loads(plant.u).maxCoeff());
+    r.depth = std::max(r.depth, std::abs(plant.pom().z() - plant.p0.z()));
+  }
+  r.reached = f.waypoints_reached();
+  return r;
+}
+// Of 16 x-y directions, the one in which equation 10 moves one actuator fastest: winding it in
+// (sense +1) or letting it out (-1).
+Eigen::Vector3d fastest_line(double sense) {
+  Eigen::Vector3d dir = Eigen::Vector3d::UnitX();
+  double best = 0;
+  for (int k = 0; k < 16; ++k) {
+    const Eigen::Vector3d d(std::cos(k * M_PI / 8), std::sin(k * M_PI / 8), 0);
+    const double m = sense > 0 ? (kJ.inverse() * d).maxCoeff() : -(kJ.inverse() * d).minCoeff();
+    if (m > best) best = m, dir = d;
+  }
+  return dir;
+}
+
 // The grip guard on the linear plant with tendon loads that grow as each actuator winds in,
 // tau_i = 0.5 N m/rad * (0.4 rad + u_i). Along an x-y line on which equation 10 (holding z)
 // unwinds one actuator until its load is far under the floor, the guard keeps every load within
@@ -226,42 +262,19 @@ TEST(Follower, BadInputIsAnError) {
 // line is 3 mm: farther on, the free direction that holds the slackest lets out another
 // actuator, the thumb, until it is under the floor too, and the guard holds the slackest.)
 TEST(Follower, GripGuardHoldsTheSlackestTendonAndGivesWayInDepth) {
-  auto loads = [](const Eigen::Vector3d& u) { return Eigen::Vector3d(0.5 * (0.4 + u.array())); };
-  // The x-y direction in which equation 10 unwinds an actuator fastest.
-  Eigen::Vector3d dir = Eigen::Vector3d::UnitX();
-  double worst = 0;
-  for (int k = 0; k < 16; ++k) {
-    const Eigen::Vector3d d(std::cos(k * M_PI / 8), std::sin(k * M_PI / 8), 0);
-    const double m = (kJ.inverse() * d).minCoeff();
-    if (m < worst) worst = m, dir = d;
-  }
   FollowerSettings s;
   s.tolerance = 1e-4;
   s.grip_floor = 0.15;
-  auto run = [&](bool guard, double* least, double* depth) {
-    Plant plant;
-    Path wp;
-    for (int i = 1; i <= 12; ++i) wp.push_back(plant.pom() + 0.00025 * i * dir);
-    FollowerSettings fs = s;
-    if (!guard) fs.grip_floor = 0;
-    PathFollower f(kJ.inverse(), wp, fs);
-    *least = INFINITY;
-    *depth = 0;
-    for (int n = 0; n < 2000 && !f.done(); ++n) {
-      const FollowStep st = f.step(plant.pom(), loads(plant.u));
-      plant.u += st.du;
-      *least = std::min(*least, loads(plant.u).minCoeff());
-      *depth = std::max(*depth, std::abs(plant.pom().z() - plant.p0.z()));
-    }
-    return f.waypoints_reached();
-  };
-  double plain_least, plain_depth, guard_least, guard_depth;
-  EXPECT_EQ(run(false, &plain_least, &plain_depth), 12);
-  ASSERT_LT(plain_least, s.grip_floor - 0.05) << "the line must take equation 10 well under the floor";
-  EXPECT_LT(plain_depth, 1e-6);
-  EXPECT_EQ(run(true, &guard_least, &guard_depth), 12);
-  EXPECT_GE(guard_least, s.grip_floor - 0.5 * s.max_actuator_step - 1e-9);
-  EXPECT_GT(guard_depth, 1e-4);
+  const Eigen::Vector3d dir = fastest_line(-1);  // equation 10 unwinds an actuator fastest along it
+  FollowerSettings off = s;
+  off.grip_floor = 0;
+  const LineRun unguarded = follow_line(dir, off), guarded = follow_line(dir, s);
+  EXPECT_EQ(unguarded.reached, 12);
+  ASSERT_LT(unguarded.least, s.grip_floor - 0.05) << "the line must take equation 10 well under the floor";
+  EXPECT_LT(unguarded.depth, 1e-6);
+  EXPECT_EQ(guarded.reached, 12);
+  EXPECT_GE(guarded.least, s.grip_floor - 0.5 * s.max_actuator_step - 1e-9);
+  EXPECT_GT(guarded.depth, 1e-4);
 
   // One gripping step: the x-y part of the POM's move is along the x-y error, the rest along z.
   Plant plant;
@@ -285,41 +298,19 @@ TEST(Follower, GripGuardHoldsTheSlackestTendonAndGivesWayInDepth) {
 // actuator fastest, its load (rising with its angle) goes over the ceiling; with the ceiling on,
 // it stays within a step of it, x and y are still followed, and the depth gives way instead.
 TEST(Follower, GripCeilingStopsTheTightestTendonWindingOnAndGivesWayInDepth) {
-  auto loads = [](const Eigen::Vector3d& u) { return Eigen::Vector3d(0.5 * (0.4 + u.array())); };
-  Eigen::Vector3d dir = Eigen::Vector3d::UnitX();
-  double most = 0;
-  for (int k = 0; k < 16; ++k) {
-    const Eigen::Vector3d d(std::cos(k * M_PI / 8), std::sin(k * M_PI / 8), 0);
-    const double m = (kJ.inverse() * d).maxCoeff();
-    if (m > most) most = m, dir = d;
-  }
   FollowerSettings s;
   s.tolerance = 1e-4;
   s.grip_ceiling = 0.25;
-  auto run = [&](bool guard, double* tightest, double* depth) {
-    Plant plant;
-    Path wp;
-    for (int i = 1; i <= 12; ++i) wp.push_back(plant.pom() + 0.00025 * i * dir);
-    FollowerSettings fs = s;
-    if (!guard) fs.grip_ceiling = 0;
-    PathFollower f(kJ.inverse(), wp, fs);
-    *tightest = 0;
-    *depth = 0;
-    for (int n = 0; n < 2000 && !f.done(); ++n) {
-      const FollowStep st = f.step(plant.pom(), loads(plant.u));
-      plant.u += st.du;
-      *tightest = std::max(*tightest, loads(plant.u).maxCoeff());
-      *depth = std::max(*depth, std::abs(plant.pom().z() - plant.p0.z()));
-    }
-    return f.waypoints_reached();
-  };
-  double plain_most, plain_depth, guard_most, guard_depth;
-  EXPECT_EQ(run(false, &plain_most, &plain_depth), 12);
-  ASSERT_GT(plain_most, s.grip_ceiling + 0.05) << "the line must take equation 10 well over the ceiling";
-  EXPECT_LT(plain_depth, 1e-6);
-  EXPECT_EQ(run(true, &guard_most, &guard_depth), 12);
-  EXPECT_LE(guard_most, s.grip_ceiling + 0.5 * s.max_actuator_step + 1e-9);
-  EXPECT_GT(guard_depth, 1e-4);
+  const Eigen::Vector3d dir = fastest_line(+1);  // equation 10 winds an actuator in fastest along it
+  FollowerSettings off = s;
+  off.grip_ceiling = 0;
+  const LineRun unguarded = follow_line(dir, off), guarded = follow_line(dir, s);
+  EXPECT_EQ(unguarded.reached, 12);
+  ASSERT_GT(unguarded.most, s.grip_ceiling + 0.05) << "the line must take equation 10 well over the ceiling";
+  EXPECT_LT(unguarded.depth, 1e-6);
+  EXPECT_EQ(guarded.reached, 12);
+  EXPECT_LE(guarded.most, s.grip_ceiling + 0.5 * s.max_actuator_step + 1e-9);
+  EXPECT_GT(guarded.depth, 1e-4);
 
   // One step over the ceiling: the x-y part of the POM's move is along the x-y error, the rest
   // along z, and the tightest does not wind in.

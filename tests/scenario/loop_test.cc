@@ -312,42 +312,37 @@ TEST(Follow, TheGripGuardShapesStepsAndNeedsTheLoads) {
     int shaped = 0;
     void on_step(const StepRecord& r) override { shaped += r.follow->grip; }
   };
-  FollowSettings s = follow_settings_for_tests();
-  s.follower.grip_floor = 0.2;
-  Rig slack;
-  // The right finger's tendon under the floor for three samples (the linear hand does not tighten
-  // it by itself).
-  slack.hand.efforts_at = [](int read) {
-    return read >= 3 && read < 6 ? Eigen::VectorXd(Eigen::Vector3d(0.5, 0.1, 0.5)) : Eigen::VectorXd(Eigen::Vector3d::Constant(0.5));
+  // One finger's load at `odd` for samples 3 to 5 (the linear hand does not change it by
+  // itself), the others at 0.5 N m: how many steps the guard shaped.
+  auto shaped = [](const FollowSettings& s, const Eigen::Vector3d& odd) {
+    Rig rig;
+    rig.hand.efforts_at = [odd](int read) {
+      return read >= 3 && read < 6 ? Eigen::VectorXd(odd) : Eigen::VectorXd(Eigen::Vector3d::Constant(0.5));
+    };
+    Grips grips;
+    rig.loop.add_observer(&grips);
+    const FollowResult r = follow(rig.loop, rig.hand.J.inverse(), square(), rig.hand.u0, s);
+    EXPECT_TRUE(r.outcome.ok()) << r.outcome.message;
+    return grips.shaped;
   };
-  Grips grips;
-  slack.loop.add_observer(&grips);
-  const FollowResult a = follow(slack.loop, slack.hand.J.inverse(), square(), slack.hand.u0, s);
-  EXPECT_TRUE(a.outcome.ok()) << a.outcome.message;
-  EXPECT_EQ(grips.shaped, 3);
-  Rig blind;
-  blind.hand.efforts.resize(0);
-  const FollowResult b = follow(blind.loop, blind.hand.J.inverse(), square(), blind.hand.u0, s);
+  // With no loads reported at all.
+  auto blind = [](const FollowSettings& s) {
+    Rig rig;
+    rig.hand.efforts.resize(0);
+    return follow(rig.loop, rig.hand.J.inverse(), square(), rig.hand.u0, s);
+  };
+  FollowSettings floor = follow_settings_for_tests();
+  floor.follower.grip_floor = 0.2;
+  EXPECT_EQ(shaped(floor, Eigen::Vector3d(0.5, 0.1, 0.5)), 3);  // the right finger's tendon slack
+  const FollowResult b = blind(floor);
   EXPECT_EQ(b.outcome.status, StageStatus::kHandError);
   EXPECT_NE(b.stopped.find("the grip guard needs 3 finite actuator loads; the fake hand reported 0"), std::string::npos) << b.stopped;
-
   // The ceiling alone (control.grip_ceiling_nm) shapes the steps where a load is over it, and
   // needs the loads just as the floor does.
-  FollowSettings c = follow_settings_for_tests();
-  c.follower.grip_ceiling = 0.8;
-  Rig tight;
-  tight.hand.efforts_at = [](int read) {
-    return read >= 3 && read < 6 ? Eigen::VectorXd(Eigen::Vector3d(0.5, 0.9, 0.5)) : Eigen::VectorXd(Eigen::Vector3d::Constant(0.5));
-  };
-  Grips squeezed;
-  tight.loop.add_observer(&squeezed);
-  const FollowResult d = follow(tight.loop, tight.hand.J.inverse(), square(), tight.hand.u0, c);
-  EXPECT_TRUE(d.outcome.ok()) << d.outcome.message;
-  EXPECT_EQ(squeezed.shaped, 3);
-  Rig blind_too;
-  blind_too.hand.efforts.resize(0);
-  const FollowResult e = follow(blind_too.loop, blind_too.hand.J.inverse(), square(), blind_too.hand.u0, c);
-  EXPECT_EQ(e.outcome.status, StageStatus::kHandError);
+  FollowSettings ceiling = follow_settings_for_tests();
+  ceiling.follower.grip_ceiling = 0.8;
+  EXPECT_EQ(shaped(ceiling, Eigen::Vector3d(0.5, 0.9, 0.5)), 3);
+  EXPECT_EQ(blind(ceiling).outcome.status, StageStatus::kHandError);
 }
 
 // The recorders after identification and the square with the exact inverse: every file there,
