@@ -111,8 +111,9 @@ FollowStep PathFollower::step(const std::optional<Eigen::Vector3d>& pom, const E
   };
   // Line 2 of Algorithm 2: within the tolerance, on to the next waypoint (possibly several in one
   // step when they are closer together than the tolerance).
-  // While the guard holds, a settle point is reached at the plain tolerance: pressing the last
-  // part of the way into a corner with a tendon under the floor is what loses the grip.
+  // A settle point is reached at the plain tolerance while the guard holds (pressing the last
+  // part of the way into a corner with a tendon under the floor is what loses the grip) and
+  // after settle_max_steps steps at it (a corner the object jams short of).
   auto tolerance = [&](int i) {
     return guarded || steps_ >= s_.settle_max_steps ? s_.tolerance : tolerance_at(i);
   };

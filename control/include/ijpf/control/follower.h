@@ -42,7 +42,7 @@ struct FollowerSettings {
   // An addition to Algorithm 2 (off at 0): at the waypoints given to settle_at() (a shape's
   // defining points, its segment ends) the tolerance is this instead, so corners are drawn to it
   // rather than cut by up to `tolerance` (m; at most `tolerance`). While the grip guard holds
-  // (an actuator load under grip_floor), a settle point is reached at `tolerance` in x and y, as
+  // (an actuator load under grip_floor or over grip_ceiling), a settle point is reached at `tolerance` in x and y, as
   // any other waypoint: the grip comes before the corner (on the twin's star, settling with a
   // tendon under the floor let the depth run 2 to 3 mm and dropped the pear; BENCHMARKS.md).
   double settle_tolerance = 0.0;
@@ -73,8 +73,8 @@ struct FollowStep {
 struct WaypointResult {
   int index = 0;
   bool reached = false;
-  // Reached with the grip guard (floor or ceiling) holding the depth free: within the tolerance in x and y, not in
-  // 3-D (counted apart from waypoints reached in 3-D).
+  // Reached with the grip guard (floor or ceiling) holding the depth free: within the tolerance
+  // in x and y, not in 3-D (counted apart from waypoints reached in 3-D).
   bool xy_only = false;
   int steps = 0;
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();
