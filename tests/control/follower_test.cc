@@ -346,13 +346,25 @@ TEST(Follower, GripCeilingStopsTheTightestTendonWindingOnAndGivesWayInDepth) {
   EXPECT_THROW(PathFollower(kJ.inverse(), {plant.pom()}, low), std::invalid_argument);
 }
 
+// The settle tests' follower: a 0.1 mm tolerance, 10 um at settle points, and a settle point
+// `goal` followed by a waypoint 2 mm along x.
+FollowerSettings settle_settings() {
+  FollowerSettings s;
+  s.tolerance = 1e-4;
+  s.settle_tolerance = 1e-5;
+  return s;
+}
+PathFollower settling_at(const Eigen::Vector3d& goal, const FollowerSettings& s) {
+  PathFollower f(kJ.inverse(), {goal, goal + Eigen::Vector3d(0.002, 0, 0)}, s);
+  f.settle_at({0});
+  return f;
+}
+
 // The grip guard before settling: with an actuator load under the floor, a settle point is
 // reached at the plain tolerance in x and y (the follower does not press a slack finger the last
 // part of the way into a corner); with every load above it, at the settle tolerance.
 TEST(Follower, UnderTheGripFloorASettlePointIsReachedAtThePlainTolerance) {
-  FollowerSettings s;
-  s.tolerance = 1e-4;
-  s.settle_tolerance = 1e-5;
+  FollowerSettings s = settle_settings();
   s.grip_floor = 0.15;
   const Plant plant;
   const Eigen::Vector3d slack(0.3, 0.1, 0.3), firm(0.3, 0.2, 0.3);
@@ -360,8 +372,7 @@ TEST(Follower, UnderTheGripFloorASettlePointIsReachedAtThePlainTolerance) {
   const Eigen::Vector3d goal = plant.pom() + Eigen::Vector3d(0.00003, -0.00004, 0.0);
   const Eigen::Vector3d deep = plant.pom() - Eigen::Vector3d(0, 0, 0.0003);  // 300 um off in depth
   auto first = [&](const Eigen::Vector3d& loads, const Eigen::Vector3d& pom) {
-    PathFollower f(kJ.inverse(), {goal, goal + Eigen::Vector3d(0.002, 0, 0)}, s);
-    f.settle_at({0});
+    PathFollower f = settling_at(goal, s);
     const FollowStep st = f.step(pom, loads);
     return std::make_pair(st, f.results());
   };
@@ -387,15 +398,12 @@ TEST(Follower, UnderTheGripFloorASettlePointIsReachedAtThePlainTolerance) {
 // stays where it is whatever the actuators do) is held to the settle tolerance for that many
 // steps, then reached at the plain tolerance; one outside the plain tolerance is not.
 TEST(Follower, ASettlePointTheObjectJamsShortOfIsLeftAfterItsSteps) {
-  FollowerSettings s;
-  s.tolerance = 1e-4;
-  s.settle_tolerance = 1e-5;
+  FollowerSettings s = settle_settings();
   s.settle_max_steps = 7;
   const Plant jammed;
   auto steps_to_leave = [&](const Eigen::Vector3d& offset, bool* reached) {
     const Eigen::Vector3d goal = jammed.pom() + offset;
-    PathFollower f(kJ.inverse(), {goal, goal + Eigen::Vector3d(0.002, 0, 0)}, s);
-    f.settle_at({0});
+    PathFollower f = settling_at(goal, s);
     int moves = 0;
     while (f.results().empty() && moves < 100) {
       f.step(jammed.pom());
